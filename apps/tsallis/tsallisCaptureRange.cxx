@@ -28,6 +28,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
 
 namespace fs = std::filesystem;
 
@@ -979,6 +980,12 @@ RunCaptureRangeStudy(const CaptureImageType * fixed, const CaptureImageType * mo
       }
     }
   }
+  // Run start by start (every level, field of view and measure of start 0, then of start 1, ...): an interrupted
+  // study then holds the same number of starts in every cell, so its partial table is already balanced. The row
+  // indices, and so resuming, do not depend on this order.
+  std::stable_sort(todo.begin(), todo.end(), [](const PlannedRow & a, const PlannedRow & b) {
+    return std::tie(a.start, a.level, a.fov, a.measure) < std::tie(b.start, b.level, b.fov, b.measure);
+  });
 
   // The starts (cheap; computed once) and the untruncated moving geometry for the errors.
   const auto                             fixedCentre = CaptureImageCentre(fixed);
