@@ -3,6 +3,16 @@
 # installed ITK such as Debian's, by the top-level CMakeLists.txt.
 get_filename_component(MY_CURRENT_DIR "${CMAKE_CURRENT_LIST_FILE}" PATH)
 file(READ "${MY_CURRENT_DIR}/README.md" DOCUMENTATION)
+# The description is the README's introduction (up to "Why a module"), on one
+# line. ITK's itk_module() macro splits its arguments at semicolons, so none may
+# remain in it.
+string(FIND "${DOCUMENTATION}" "\nWhy a module" _tr_end)
+string(SUBSTRING "${DOCUMENTATION}" 0 ${_tr_end} DOCUMENTATION)
+string(REGEX REPLACE "^# [^\n]*\n+" "" DOCUMENTATION "${DOCUMENTATION}")
+string(REGEX REPLACE "[\n>*]+" " " DOCUMENTATION "${DOCUMENTATION}")
+string(REGEX REPLACE "  +" " " DOCUMENTATION "${DOCUMENTATION}")
+string(REPLACE ";" "," DOCUMENTATION "${DOCUMENTATION}")
+string(STRIP "${DOCUMENTATION}" DOCUMENTATION)
 
 itk_module(TsallisRegistration
   ENABLE_SHARED
