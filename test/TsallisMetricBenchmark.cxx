@@ -21,8 +21,9 @@
 //
 //   TsallisMetricBenchmark [image.nii.gz] [--threads N] [--repeats R]
 //
-// Prints, for every metric and call, the median time of R evaluations, the voxels per second, and the ratios of
-// this module's metrics to ITK's Mattes and JointHistogram metrics. Ratios are what to compare across machines.
+// Prints, for every metric and call, the median time over R rounds (each round calls every metric once), the voxels
+// per second, and the ratios of this module's metrics to ITK's Mattes and JointHistogram metrics, taken within each
+// round. Ratios are what to compare across machines.
 #include "itkNormalizedTsallisMutualInformationImageToImageMetricv4.h"
 #include "itkTsallisMutualInformationImageToImageMetricv4.h"
 
@@ -38,6 +39,7 @@
 #include <functional>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -139,7 +141,7 @@ main(int argc, char * argv[])
   transform->SetTranslation(shift);
 
   std::cout << "Image " << path << " " << size << ", " << voxels << " voxels; " << threads << " work units; median of "
-            << repeats << " evaluations\n\n";
+            << repeats << " rounds\n\n";
 
   using Enums = itk::TsallisMetricv4Enums;
   using MI = itk::TsallisMutualInformationImageToImageMetricv4<ImageType>;
@@ -177,39 +179,88 @@ main(int argc, char * argv[])
     };
   };
 
+  // Rounds: every evaluation once per round, in the same order. A ratio is taken within each round (calls a
+  // fraction of a second apart) and the median over the rounds is reported, so that load from other programs on a
+  // shared machine, which changes over seconds, cancels out of the ratios.
   struct Row
   {
-    std::string name;
-    double      seconds;
+    std::string           name;
+    std::function<void()> call;
+    std::vector<double>   seconds;
+    double                value{ 0.0 };
   };
-  std::vector<Row> rows;
-  auto             run = [&](const std::string & name, const std::function<void()> & f) {
-    const double s = MedianSeconds(f, repeats);
-    rows.push_back({ name, s });
-    std::cout << std::left << std::setw(52) << name << std::right << std::setw(10) << std::fixed << std::setprecision(4)
-              << s << " s  " << std::setw(8) << std::setprecision(1) << voxels / s / 1e6 << " Mvoxel/s   value "
-              << std::setprecision(6) << value << '\n';
-    return s;
+  std::vector<Row> rows = {
+    { "ITK Mattes MI              GetValue", valueOf(mattes) },
+    { "ITK Mattes MI              GetValueAndDerivative", bothOf(mattes) },
+    { "ITK JointHistogram MI      GetValue", valueOf(jh) },
+    { "Tsallis NMI (q=1) nearest  GetValue", valueOf(nmiNearest) },
+    { "Tsallis MI (q=1.1) nearest GetValue", valueOf(mitNearest) },
+    { "Tsallis NMI (q=1) Parzen   GetValue", valueOf(nmiParzen) },
+    { "Tsallis NMI (q=1) Parzen   GetValueAndDerivative", bothOf(nmiParzen) },
+    { "Tsallis MI (q=1) Parzen    GetValueAndDerivative", bothOf(miParzen) },
   };
+  enum RowIndex
+  {
+    MattesValue,
+    MattesBoth,
+    JHValue,
+    NMINearest,
+    MITNearest,
+    NMIParzenValue,
+    NMIParzenBoth,
+    MIParzenBoth
+  };
+  for (auto & row : rows)
+  {
+    row.call(); // warm-up (caches, thread pool)
+  }
+  for (unsigned int r = 0; r < repeats; ++r)
+  {
+    for (auto & row : rows)
+    {
+      const auto start = std::chrono::steady_clock::now();
+      row.call();
+      row.seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      row.value = value;
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  };
+  for (const auto & row : rows)
+  {
+    const double s = median(row.seconds);
+    std::cout << std::left << std::setw(52) << row.name << std::right << std::setw(10) << std::fixed
+              << std::setprecision(4) << s << " s  " << std::setw(8) << std::setprecision(1) << voxels / s / 1e6
+              << " Mvoxel/s   value " << std::setprecision(6) << row.value << '\n';
+  }
+  std::cout << "\nNearest-bin fast path: " << (nmiNearest->GetUsedFastPath() ? "yes" : "no") << '\n';
 
-  const double tMattesValue = run("ITK Mattes MI              GetValue", valueOf(mattes));
-  const double tMattesBoth = run("ITK Mattes MI              GetValueAndDerivative", bothOf(mattes));
-  const double tJHValue = run("ITK JointHistogram MI      GetValue", valueOf(jh));
-  const double tNMI = run("Tsallis NMI (q=1) nearest  GetValue", valueOf(nmiNearest));
-  const double tMIT = run("Tsallis MI (q=1.1) nearest GetValue", valueOf(mitNearest));
-  const double tNMIParzenValue = run("Tsallis NMI (q=1) Parzen   GetValue", valueOf(nmiParzen));
-  const double tNMIParzenBoth = run("Tsallis NMI (q=1) Parzen   GetValueAndDerivative", bothOf(nmiParzen));
-  const double tMIParzenBoth = run("Tsallis MI (q=1) Parzen    GetValueAndDerivative", bothOf(miParzen));
-
-  std::cout << std::setprecision(2) << "\nThroughput ratios (higher is better for this module):\n"
-            << "  NMI nearest GetValue    / Mattes GetValue               = " << tMattesValue / tNMI << "x\n"
-            << "  NMI nearest GetValue    / JointHistogram GetValue       = " << tJHValue / tNMI << "x\n"
-            << "  MIT nearest GetValue    / Mattes GetValue               = " << tMattesValue / tMIT << "x\n"
-            << "  MIT nearest GetValue    / JointHistogram GetValue       = " << tJHValue / tMIT << "x\n"
-            << "  NMI Parzen GetValue     / Mattes GetValue               = " << tMattesValue / tNMIParzenValue << "x\n"
-            << "  NMI Parzen GetValueAndDerivative / Mattes GetValueAndDerivative = " << tMattesBoth / tNMIParzenBoth
-            << "x\n"
-            << "  MI Parzen GetValueAndDerivative  / Mattes GetValueAndDerivative = " << tMattesBoth / tMIParzenBoth
-            << "x\n";
+  // Median over the rounds of the ratio within each round (and its range).
+  auto ratio = [&](RowIndex theirs, RowIndex ours) {
+    std::vector<double> q;
+    for (unsigned int r = 0; r < repeats; ++r)
+    {
+      q.push_back(rows[theirs].seconds[r] / rows[ours].seconds[r]);
+    }
+    const auto         range = std::minmax_element(q.begin(), q.end());
+    std::ostringstream os;
+    os << std::fixed << std::setprecision(2) << median(q) << "x  (rounds " << *range.first << " to " << *range.second
+       << ")";
+    return os.str();
+  };
+  std::cout << "\nThroughput ratios, median over " << repeats << " rounds (higher is better for this module):\n"
+            << "  NMI nearest GetValue    / Mattes GetValue               = " << ratio(MattesValue, NMINearest) << '\n'
+            << "  NMI nearest GetValue    / JointHistogram GetValue       = " << ratio(JHValue, NMINearest) << '\n'
+            << "  MIT nearest GetValue    / Mattes GetValue               = " << ratio(MattesValue, MITNearest) << '\n'
+            << "  MIT nearest GetValue    / JointHistogram GetValue       = " << ratio(JHValue, MITNearest) << '\n'
+            << "  NMI Parzen GetValue     / Mattes GetValue               = " << ratio(MattesValue, NMIParzenValue)
+            << '\n'
+            << "  NMI Parzen GetValueAndDerivative / Mattes GetValueAndDerivative = "
+            << ratio(MattesBoth, NMIParzenBoth) << '\n'
+            << "  MI Parzen GetValueAndDerivative  / Mattes GetValueAndDerivative = " << ratio(MattesBoth, MIParzenBoth)
+            << '\n';
   return 0;
 }
