@@ -208,6 +208,30 @@ protected:
   virtual void
   ComputeSimilarityGradient(std::vector<double> & gradient) const = 0;
 
+  /** Sums over the samples of the overlap (the samples the histogram would count), with the fixed value f and the
+   * moving value m measured from the middle of each image's intensity range, which keeps one-pass variances
+   * accurate. */
+  struct SampleMoments
+  {
+    SizeValueType count{ 0 };
+    double        f{ 0.0 };
+    double        m{ 0.0 };
+    double        ff{ 0.0 };
+    double        mm{ 0.0 };
+    double        fm{ 0.0 };
+  };
+
+  /** True for measures built on SampleMoments instead of the joint histogram (default false). Such measures then
+   * get ComputeSimilarityFromMoments() called after each evaluation, on the same sampling paths (fast or general)
+   * and with the same overlap rule and errors; they have no derivative. */
+  virtual bool
+  UsesSampleMoments() const
+  {
+    return false;
+  }
+  virtual double
+  ComputeSimilarityFromMoments(const SampleMoments & moments) const;
+
   /** Adds cA dS_A/dp_A(a) + cB dS_B/dp_B(b) + cAB dS_AB/dp(a,b) to gradient(a,b) (the chain rule through the
    * entropies) for every occupied bin. */
   void
@@ -241,10 +265,11 @@ private:
   VisitSamplesFast(const Geometry & geometry, ThreadIdType workUnit, ThreadIdType numberOfWorkUnits, bool needGradient,
                    TVisitor & visitor) const;
 
+  template <bool VMoments>
   void
   AccumulateNearestBinFast(const Geometry & geometry, ThreadIdType workUnit, ThreadIdType numberOfWorkUnits,
                            double fixedMinimum, double fixedScale, double movingMinimum, double movingScale,
-                           std::uint64_t * counts, SizeValueType & validPoints) const;
+                           std::uint64_t * counts, SampleMoments * moments, SizeValueType & validPoints) const;
 
   template <typename TVisitor>
   void

@@ -657,15 +657,17 @@ itkTsallisMetricClass::VisitSamplesFast(const Geometry & g, ThreadIdType workUni
   }
 }
 
-itkTsallisMetricTemplate void
+itkTsallisMetricTemplate template <bool VMoments>
+void
 itkTsallisMetricClass::AccumulateNearestBinFast(const Geometry & g, ThreadIdType workUnit,
                                                 ThreadIdType numberOfWorkUnits, double fixedMinimum, double fixedScale,
                                                 double movingMinimum, double movingScale, std::uint64_t * counts,
-                                                SizeValueType & validPoints) const
+                                                SampleMoments * moments, SizeValueType & validPoints) const
 {
-  // The paper's estimate on the fast path: trilinear value, one bin pair per sample. Specialised for speed: the
-  // corner offsets are fixed per evaluation and each row is clipped to the x range that maps inside the moving
-  // image before the (still exact) per-sample test.
+  // The paper's estimate on the fast path: trilinear value, one bin pair per sample (or, with VMoments, the sums
+  // of SampleMoments, measured from fixedMinimum and movingMinimum). Specialised for speed: the corner offsets are
+  // fixed per evaluation and each row is clipped to the x range that maps inside the moving image before the
+  // (still exact) per-sample test.
   constexpr unsigned int D = VirtualImageDimension;
   constexpr unsigned int C = 1u << D;
   OffsetValueType        corner[C];
@@ -698,15 +700,28 @@ itkTsallisMetricClass::AccumulateNearestBinFast(const Geometry & g, ThreadIdType
   SizeValueType                valid = 0;
   // 32-bit counts keep the histogram in the first-level cache; they are added to the 64-bit totals before they
   // could overflow (every chunk of rows holds fewer than 2^32 samples).
-  std::vector<std::uint32_t> local(static_cast<SizeValueType>(bins * bins), 0);
+  std::vector<std::uint32_t> local(VMoments ? 0 : static_cast<SizeValueType>(bins * bins), 0);
   const SizeValueType        rowsPerChunk =
     std::max<SizeValueType>(1, (SizeValueType{ 1 } << 31) / std::max<SizeValueType>(1, g.regionSize[0]));
   auto flush = [&]() {
-    for (SizeValueType i = 0; i < local.size(); ++i)
+    if constexpr (!VMoments)
     {
-      counts[i] += local[i];
-      local[i] = 0;
+      for (SizeValueType i = 0; i < local.size(); ++i)
+      {
+        counts[i] += local[i];
+        local[i] = 0;
+      }
     }
+  };
+  SampleMoments sums;
+  auto          addMoments = [&](double f, double m) {
+    f -= fixedMinimum;
+    m -= movingMinimum;
+    sums.f += f;
+    sums.m += m;
+    sums.ff += f * f;
+    sums.mm += m * m;
+    sums.fm += f * m;
   };
   // Fixed bins precomputed by Initialize() when the virtual grid is the fixed grid.
   bool movingAtLeastTwo = true;
@@ -714,8 +729,10 @@ itkTsallisMetricClass::AccumulateNearestBinFast(const Geometry & g, ThreadIdType
   {
     movingAtLeastTwo = movingAtLeastTwo && g.movingSize[d] > 1;
   }
+  // Interior samples read the fixed bins precomputed by Initialize() (or, for moments, the fixed values) directly
+  // when the virtual grid is the fixed grid.
   const bool useFixedBins =
-    g.fixedAligned && !m_FixedBins.empty() && m_FixedBinsNumberOfBins == m_NumberOfHistogramBins;
+    g.fixedAligned && (VMoments || (!m_FixedBins.empty() && m_FixedBinsNumberOfBins == m_NumberOfHistogramBins));
 
   for (SizeValueType row = rowBegin; row < rowEnd; ++row)
   {
@@ -728,9 +745,10 @@ itkTsallisMetricClass::AccumulateNearestBinFast(const Geometry & g, ThreadIdType
     double                      fixedRowStart[D];
     double                      step[D];
     const FixedImagePixelType * fixedRow = g.StartRow(row, index, rowStart, fixedRowStart);
-    const std::uint16_t *       fixedBinRow = useFixedBins ? m_FixedBins.data() + (fixedRow - g.fixedBuffer) : nullptr;
-    double                      xLow = 0.0;
-    double                      xHigh = static_cast<double>(nx - 1);
+    const std::uint16_t *       fixedBinRow =
+      useFixedBins && !VMoments ? m_FixedBins.data() + (fixedRow - g.fixedBuffer) : nullptr;
+    double xLow = 0.0;
+    double xHigh = static_cast<double>(nx - 1);
     // Clip the row to the x range where c(x) = c + step x lies in [-0.5, lim).
     auto clip = [&](double c, double st, double lim) {
       if (st == 0.0)
@@ -767,7 +785,7 @@ itkTsallisMetricClass::AccumulateNearestBinFast(const Geometry & g, ThreadIdType
     const IndexValueType xBegin = std::max<IndexValueType>(0, static_cast<IndexValueType>(std::ceil(xLow)) - 1);
     const IndexValueType xEnd = std::min<IndexValueType>(nx, static_cast<IndexValueType>(std::floor(xHigh)) + 2);
 
-    auto lerpAndCount = [&](IndexValueType a, const double * frac, OffsetValueType offset) {
+    auto lerp = [&](const double * frac, OffsetValueType offset) {
       double v[C];
       for (unsigned int k = 0; k < C; ++k)
       {
@@ -782,7 +800,10 @@ itkTsallisMetricClass::AccumulateNearestBinFast(const Geometry & g, ThreadIdType
           v[i] = v[2 * i] + frac[d] * (v[2 * i + 1] - v[2 * i]);
         }
       }
-      auto b = static_cast<IndexValueType>((v[0] - movingMinimum) * movingScale);
+      return v[0];
+    };
+    auto count = [&](IndexValueType a, double m) {
+      auto b = static_cast<IndexValueType>((m - movingMinimum) * movingScale);
       b = std::min(std::max<IndexValueType>(b, 0), lastBin);
       ++local[a * bins + b];
       ++valid;
@@ -806,22 +827,36 @@ itkTsallisMetricClass::AccumulateNearestBinFast(const Geometry & g, ThreadIdType
       {
         return;
       }
-      IndexValueType a;
-      if (useFixedBins)
-      {
-        a = fixedBinRow[x * g.fixedStride[0]];
-      }
-      else
+      if constexpr (VMoments)
       {
         double fixedValue;
         if (!g.FixedValue(fixedRow, fixedRowStart, dx, fixedValue))
         {
           return;
         }
-        a = std::min(std::max<IndexValueType>(static_cast<IndexValueType>((fixedValue - fixedMinimum) * fixedScale), 0),
-                     lastBin);
+        addMoments(fixedValue, lerp(frac, offset));
+        ++valid;
       }
-      lerpAndCount(a, frac, offset);
+      else
+      {
+        IndexValueType a;
+        if (useFixedBins)
+        {
+          a = fixedBinRow[x * g.fixedStride[0]];
+        }
+        else
+        {
+          double fixedValue;
+          if (!g.FixedValue(fixedRow, fixedRowStart, dx, fixedValue))
+          {
+            return;
+          }
+          a =
+            std::min(std::max<IndexValueType>(static_cast<IndexValueType>((fixedValue - fixedMinimum) * fixedScale), 0),
+                     lastBin);
+        }
+        count(a, lerp(frac, offset));
+      }
     };
     // Interior samples (0 <= c < size - 1 along every axis, fixed bins precomputed) need no test and no clamping.
     // Floating-point evaluation of c(x) = c0 + step x is monotone in x, so checking the two ends of the interior
@@ -897,7 +932,18 @@ itkTsallisMetricClass::AccumulateNearestBinFast(const Geometry & g, ThreadIdType
         frac[d] = c - static_cast<double>(base);
         offset += base * g.movingStride[d];
       }
-      lerpAndCount(fixedBinRow[x * g.fixedStride[0]], frac, offset);
+      if constexpr (VMoments)
+      {
+        addMoments(static_cast<double>(fixedRow[x * g.fixedStride[0]]), lerp(frac, offset));
+      }
+      else
+      {
+        count(fixedBinRow[x * g.fixedStride[0]], lerp(frac, offset));
+      }
+    }
+    if constexpr (VMoments)
+    {
+      valid += static_cast<SizeValueType>(innerEnd - innerBegin);
     }
     for (IndexValueType x = innerEnd; x < xEnd; ++x)
     {
@@ -905,6 +951,10 @@ itkTsallisMetricClass::AccumulateNearestBinFast(const Geometry & g, ThreadIdType
     }
   }
   flush();
+  if constexpr (VMoments)
+  {
+    *moments = sums;
+  }
   validPoints += valid;
 }
 
@@ -1036,7 +1086,13 @@ itkTsallisMetricClass::Evaluate(DerivativeType * derivative) const
   {
     itkExceptionMacro("The metric is not initialized: set the fixed and moving images and call Initialize().");
   }
-  const bool parzen = (m_HistogramEstimation == HistogramEstimationEnum::ParzenWindow);
+  const bool moments = this->UsesSampleMoments();
+  if (derivative && moments)
+  {
+    itkExceptionMacro("This measure is computed for its value only (use it with a value-only optimiser such as "
+                      "HillClimbingOptimizerv4): it has no derivative.");
+  }
+  const bool parzen = !moments && (m_HistogramEstimation == HistogramEstimationEnum::ParzenWindow);
   if (derivative && !parzen)
   {
     itkExceptionMacro("The derivative needs HistogramEstimation::ParzenWindow: with NearestBin (the paper's "
@@ -1183,6 +1239,70 @@ itkTsallisMetricClass::Evaluate(DerivativeType * derivative) const
   }
   m_NumberOfWorkUnitsUsed = numberOfWorkUnits;
 
+  auto throwIfNoOverlap = [&](SizeValueType validPoints) {
+    if (validPoints == 0)
+    {
+      itkExceptionMacro("No sample lies in the overlap of the images: none of the "
+                        << numberOfSamples
+                        << " virtual-domain samples maps inside the moving image (and the masks, if set) under the "
+                           "current transform, so the measure is undefined. Check the initial transform, the "
+                           "images' origins and directions, and that the masks are not empty.");
+    }
+  };
+
+  if (moments)
+  {
+    // One pass of sums on the same sampling as the histogram, per work unit, added in work-unit order.
+    std::vector<WorkUnitAccumulator> accumulators(numberOfWorkUnits);
+    std::vector<SampleMoments>       sums(numberOfWorkUnits);
+    struct MomentVisitor
+    {
+      WorkUnitAccumulator & accumulator;
+      SampleMoments &       sums;
+      double                fixedCentre;
+      double                movingCentre;
+      double
+      operator()(double f, double m)
+      {
+        f -= fixedCentre;
+        m -= movingCentre;
+        sums.f += f;
+        sums.m += m;
+        sums.ff += f * f;
+        sums.mm += m * m;
+        sums.fm += f * m;
+        return 0.0;
+      }
+    };
+    const double fixedCentre = 0.5 * (m_FixedIntensityMinimum + m_FixedIntensityMaximum);
+    const double movingCentre = 0.5 * (m_MovingIntensityMinimum + m_MovingIntensityMaximum);
+    ParallelizeWorkUnits(numberOfWorkUnits, [&](ThreadIdType w) {
+      if (fast)
+      {
+        AccumulateNearestBinFast<true>(
+          g, w, numberOfWorkUnits, fixedCentre, 0.0, movingCentre, 0.0, nullptr, &sums[w], accumulators[w].validPoints);
+        return;
+      }
+      MomentVisitor visitor{ accumulators[w], sums[w], fixedCentre, movingCentre };
+      VisitSamplesGeneric(g, w, numberOfWorkUnits, false, visitor);
+    });
+    SampleMoments total;
+    for (ThreadIdType w = 0; w < numberOfWorkUnits; ++w)
+    {
+      total.count += accumulators[w].validPoints;
+      total.f += sums[w].f;
+      total.m += sums[w].m;
+      total.ff += sums[w].ff;
+      total.mm += sums[w].mm;
+      total.fm += sums[w].fm;
+    }
+    this->m_NumberOfValidPoints = total.count;
+    throwIfNoOverlap(total.count);
+    const double similarity = this->ComputeSimilarityFromMoments(total);
+    this->m_Value = -similarity;
+    return similarity;
+  }
+
   const SizeValueType fixedBins = m_NumberOfHistogramBins;
   const SizeValueType movingBins = GetNumberOfMovingHistogramBins();
   const double        fixedScale =
@@ -1256,15 +1376,16 @@ itkTsallisMetricClass::Evaluate(DerivativeType * derivative) const
     }
     if (fast && !parzen)
     {
-      AccumulateNearestBinFast(g,
-                               w,
-                               numberOfWorkUnits,
-                               fixedMinimum,
-                               fixedScale,
-                               movingMinimum,
-                               movingScale,
-                               acc.counts.data(),
-                               acc.validPoints);
+      AccumulateNearestBinFast<false>(g,
+                                      w,
+                                      numberOfWorkUnits,
+                                      fixedMinimum,
+                                      fixedScale,
+                                      movingMinimum,
+                                      movingScale,
+                                      acc.counts.data(),
+                                      nullptr,
+                                      acc.validPoints);
       return;
     }
     HistogramVisitor visitor{ acc, fixedBin, parzenBin, parzen, movingBins, movingMinimum, movingScale, lastBin };
@@ -1309,14 +1430,7 @@ itkTsallisMetricClass::Evaluate(DerivativeType * derivative) const
   }
   m_ParzenHistogram = parzen;
   this->m_NumberOfValidPoints = validPoints;
-  if (validPoints == 0)
-  {
-    itkExceptionMacro("No sample lies in the overlap of the images: none of the "
-                      << numberOfSamples
-                      << " virtual-domain samples maps inside the moving image (and the masks, if set) under the "
-                         "current transform, so the joint histogram is empty. Check the initial transform, the "
-                         "images' origins and directions, and that the masks are not empty.");
-  }
+  throwIfNoOverlap(validPoints);
 
   // Marginals and entropies. The total weight is the number of valid points (B-spline weights sum to one).
   m_TotalWeight = static_cast<double>(validPoints);
@@ -1441,6 +1555,12 @@ itkTsallisMetricClass::Evaluate(DerivativeType * derivative) const
     }
   }
   return similarity;
+}
+
+itkTsallisMetricTemplate double
+itkTsallisMetricClass::ComputeSimilarityFromMoments(const SampleMoments &) const
+{
+  itkExceptionMacro("UsesSampleMoments() is true but ComputeSimilarityFromMoments() is not overridden.");
 }
 
 itkTsallisMetricTemplate typename itkTsallisMetricClass::MeasureType

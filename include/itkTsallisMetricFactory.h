@@ -18,7 +18,7 @@
 #ifndef itkTsallisMetricFactory_h
 #define itkTsallisMetricFactory_h
 
-#include "itkCorrelationImageToImageMetricv4.h"
+#include "itkFastCorrelationImageToImageMetricv4.h"
 #include "itkMattesMutualInformationImageToImageMetricv4.h"
 #include "itkNormalizedTsallisMutualInformationImageToImageMetricv4.h"
 #include "itkTsallisMutualInformationImageToImageMetricv4.h"
@@ -42,8 +42,9 @@ namespace itk
  * | `ecc`    | normalised metric, EntropyCorrelationCoefficient, q = 1   | \f$2\,MI/(H_A + H_B)\f$ (Maes)       |
  * | `mit`    | TsallisMutualInformationImageToImageMetricv4, index q     | \f$S_A + S_B + (1-q) S_A S_B - S_{AB}\f$ |
  * | `nmit`   | NormalizedTsallisMutualInformationImageToImageMetricv4, q | \f$(S_A + S_B)/S_{AB}\f$             |
- * | `ncc`    | CorrelationImageToImageMetricv4 (the paper's "Correlation") | normalised cross correlation      |
- * | `mattes` | MattesMutualInformationImageToImageMetricv4 (for comparison) | Parzen-window Shannon MI          |
+ * | `ncc`    | FastCorrelationImageToImageMetricv4 (the paper's "Correlation") | \f$\rho^2\f$, as
+ * CorrelationImageToImageMetricv4 | | `mattes` | MattesMutualInformationImageToImageMetricv4 (for comparison) |
+ * Parzen-window Shannon MI          |
  *
  * The histogram metrics use the paper's estimate (NearestBin, each image's [min, max] in NumberOfBins bins,
  * default 64); Mattes uses the same number of bins. A specification "name:q" (e.g. "mit:0.9", "nmit:1.5") sets
@@ -165,7 +166,8 @@ public:
     }
     if (spec.name == "ncc")
     {
-      return CorrelationImageToImageMetricv4<TFixedImage, TMovingImage, TVirtualImage>::New().GetPointer();
+      // Value only; a gradient optimiser needs CorrelationImageToImageMetricv4, which has the same value.
+      return FastCorrelationImageToImageMetricv4<TFixedImage, TMovingImage, TVirtualImage>::New().GetPointer();
     }
     if (spec.name == "mattes")
     {

@@ -24,9 +24,11 @@
 // Prints, for every metric and call, the median time over R rounds (each round calls every metric once), the voxels
 // per second, and the ratios of this module's metrics to ITK's Mattes and JointHistogram metrics, taken within each
 // round. Ratios are what to compare across machines.
+#include "itkFastCorrelationImageToImageMetricv4.h"
 #include "itkNormalizedTsallisMutualInformationImageToImageMetricv4.h"
 #include "itkTsallisMutualInformationImageToImageMetricv4.h"
 
+#include "itkCorrelationImageToImageMetricv4.h"
 #include "itkEuler3DTransform.h"
 #include "itkImageFileReader.h"
 #include "itkJointHistogramMutualInformationImageToImageMetricv4.h"
@@ -148,6 +150,8 @@ main(int argc, char * argv[])
   using NMI = itk::NormalizedTsallisMutualInformationImageToImageMetricv4<ImageType>;
   using Mattes = itk::MattesMutualInformationImageToImageMetricv4<ImageType, ImageType>;
   using JH = itk::JointHistogramMutualInformationImageToImageMetricv4<ImageType, ImageType>;
+  using Correlation = itk::CorrelationImageToImageMetricv4<ImageType, ImageType>;
+  using FastCorrelation = itk::FastCorrelationImageToImageMetricv4<ImageType>;
 
   auto mattes = Mattes::New();
   mattes->SetNumberOfHistogramBins(64);
@@ -155,6 +159,11 @@ main(int argc, char * argv[])
   auto jh = JH::New();
   jh->SetNumberOfHistogramBins(64);
   Setup<JH>(jh, image, transform, threads);
+
+  auto correlation = Correlation::New();
+  Setup<Correlation>(correlation, image, transform, threads);
+  auto fastCorrelation = FastCorrelation::New();
+  Setup<FastCorrelation>(fastCorrelation, image, transform, threads);
 
   auto nmiNearest = NMI::New();
   Setup<NMI>(nmiNearest, image, transform, threads);
@@ -198,6 +207,8 @@ main(int argc, char * argv[])
     { "Tsallis NMI (q=1) Parzen   GetValue", valueOf(nmiParzen) },
     { "Tsallis NMI (q=1) Parzen   GetValueAndDerivative", bothOf(nmiParzen) },
     { "Tsallis MI (q=1) Parzen    GetValueAndDerivative", bothOf(miParzen) },
+    { "ITK Correlation            GetValue", valueOf(correlation) },
+    { "Fast correlation (ncc)     GetValue", valueOf(fastCorrelation) },
   };
   enum RowIndex
   {
@@ -208,7 +219,9 @@ main(int argc, char * argv[])
     MITNearest,
     NMIParzenValue,
     NMIParzenBoth,
-    MIParzenBoth
+    MIParzenBoth,
+    CorrelationValue,
+    FastCorrelationValue
   };
   for (auto & row : rows)
   {
@@ -261,6 +274,8 @@ main(int argc, char * argv[])
             << "  NMI Parzen GetValueAndDerivative / Mattes GetValueAndDerivative = "
             << ratio(MattesBoth, NMIParzenBoth) << '\n'
             << "  MI Parzen GetValueAndDerivative  / Mattes GetValueAndDerivative = " << ratio(MattesBoth, MIParzenBoth)
-            << '\n';
+            << '\n'
+            << "  Fast correlation GetValue / ITK Correlation GetValue   = "
+            << ratio(CorrelationValue, FastCorrelationValue) << '\n';
   return 0;
 }

@@ -15,15 +15,20 @@
  *  limitations under the License.
  *
  *=========================================================================*/
+#include "itkFastCorrelationImageToImageMetricv4.h"
 #include "itkNormalizedTsallisMutualInformationImageToImageMetricv4.h"
 #include "itkTsallisMutualInformationImageToImageMetricv4.h"
 
 #include "itkAffineTransform.h"
 #include "itkCompositeTransform.h"
+#include "itkCorrelationImageToImageMetricv4.h"
+#include "itkIdentityTransform.h"
 #include "itkShrinkImageFilter.h"
 #include "itkEuler2DTransform.h"
 #include "itkEuler3DTransform.h"
 #include "itkImageMaskSpatialObject.h"
+#include "itkImageRegionConstIteratorWithIndex.h"
+#include "itkImageRegionIterator.h"
 #include "itkImageRegionIteratorWithIndex.h"
 #include "itkLinearInterpolateImageFunction.h"
 #include "itkNearestNeighborInterpolateImageFunction.h"
@@ -990,4 +995,229 @@ TEST(TsallisMetric, DegenerateOverlapHasDocumentedValue)
   EXPECT_EQ(nmi->GetValue(), 0.0);
   auto mi = MakeMetric<MIMetric3D>(fixed, moving, shift, 1.5);
   EXPECT_EQ(mi->GetValue(), 0.0);
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// FastCorrelationImageToImageMetricv4: the value of ITK's CorrelationImageToImageMetricv4 on the fast path.
+namespace
+{
+using FastCorrelation3D = itk::FastCorrelationImageToImageMetricv4<Image3D>;
+
+template <typename TMetric, typename TImage, typename TTransform>
+typename TMetric::Pointer
+MakeCorrelationMetric(const TImage * fixed, const TImage * moving, TTransform * transform)
+{
+  auto metric = TMetric::New();
+  metric->SetFixedImage(fixed);
+  metric->SetMovingImage(moving);
+  metric->SetMovingTransform(transform);
+  metric->Initialize();
+  return metric;
+}
+
+// -rho^2 by a plain loop over the fixed voxels: ITK's linear interpolator in double, its IsInsideBuffer() as the
+// overlap rule, and two passes in long double.
+template <typename TImage, typename TTransform>
+double
+BruteForceCorrelation(const TImage * fixed, const TImage * moving, const TTransform * transform, std::size_t & count)
+{
+  using Interpolator = itk::LinearInterpolateImageFunction<TImage, double>;
+  auto interpolator = Interpolator::New();
+  interpolator->SetInputImage(moving);
+  std::vector<std::pair<long double, long double>> pairs;
+  itk::ImageRegionConstIteratorWithIndex<TImage>   it(fixed, fixed->GetLargestPossibleRegion());
+  for (; !it.IsAtEnd(); ++it)
+  {
+    typename TImage::PointType p;
+    fixed->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+    const auto q = transform->TransformPoint(p);
+    if (interpolator->IsInsideBuffer(q))
+    {
+      pairs.emplace_back(it.Get(), interpolator->Evaluate(q));
+    }
+  }
+  count = pairs.size();
+  long double mf = 0, mm = 0;
+  for (const auto & v : pairs)
+  {
+    mf += v.first;
+    mm += v.second;
+  }
+  mf /= pairs.size();
+  mm /= pairs.size();
+  long double sff = 0, smm = 0, sfm = 0;
+  for (const auto & v : pairs)
+  {
+    sff += (v.first - mf) * (v.first - mf);
+    smm += (v.second - mm) * (v.second - mm);
+    sfm += (v.first - mf) * (v.second - mm);
+  }
+  return static_cast<double>(-sfm * sfm / (sff * smm));
+}
+} // namespace
+
+// ITK's metric rounds every interpolated moving value to the pixel type (float), so it agrees with the exact value
+// to about 1e-8; this module's metric keeps doubles and agrees with a brute-force computation to rounding.
+TEST(FastCorrelationMetric, EqualsITKCorrelationMetric)
+{
+  // Moving image larger than the fixed one and rotated: samples near the moving border are outside, as ITK's
+  // interpolator decides.
+  auto fixed = SmoothImage3D(24, 31);
+  auto moving = PaddedMovingImage(24, 2, 32, 1.0);
+  auto euler = MakeEuler(fixed, 0.11, -0.07, 0.19, 1.3, -2.1, 0.8);
+  auto ours = MakeCorrelationMetric<FastCorrelation3D>(fixed.GetPointer(), moving.GetPointer(), euler.GetPointer());
+  auto itkMetric = MakeCorrelationMetric<itk::CorrelationImageToImageMetricv4<Image3D, Image3D>>(
+    fixed.GetPointer(), moving.GetPointer(), euler.GetPointer());
+  std::size_t  count = 0;
+  const double expected = BruteForceCorrelation(fixed.GetPointer(), moving.GetPointer(), euler.GetPointer(), count);
+  const double value = ours->GetValue();
+  EXPECT_TRUE(ours->GetUsedFastPath());
+  EXPECT_LT(expected, -0.01); // the images are correlated: a meaningful comparison
+  EXPECT_LT(count, fixed->GetLargestPossibleRegion().GetNumberOfPixels()); // some samples leave the overlap
+  EXPECT_LT(RelativeDifference(value, expected), 1e-12) << value << " vs " << expected;
+  EXPECT_EQ(ours->GetNumberOfValidPoints(), count);
+  EXPECT_LT(RelativeDifference(itkMetric->GetValue(), expected), 1e-7);
+  EXPECT_EQ(itkMetric->GetNumberOfValidPoints(), count);
+  EXPECT_NEAR(ours->GetCorrelationCoefficient() * ours->GetCorrelationCoefficient(), -value, 1e-15);
+
+  // The general path (a mask that covers everything) gives the same value.
+  auto general = FastCorrelation3D::New();
+  general->SetFixedImage(fixed);
+  general->SetMovingImage(moving);
+  general->SetMovingTransform(euler);
+  general->SetFixedImageMask(FullMask(fixed));
+  general->Initialize();
+  EXPECT_LT(RelativeDifference(general->GetValue(), expected), 1e-12);
+  EXPECT_FALSE(general->GetUsedFastPath());
+
+  // A shrunk virtual domain (as on the coarse pyramid levels) also takes the fast path, with fixed values
+  // interpolated; ITK's metric on the same domain agrees.
+  auto shrink = itk::ShrinkImageFilter<Image3D, Image3D>::New();
+  shrink->SetInput(fixed);
+  shrink->SetShrinkFactors(2);
+  shrink->Update();
+  auto shrunkOurs = FastCorrelation3D::New();
+  auto shrunkITK = itk::CorrelationImageToImageMetricv4<Image3D, Image3D>::New();
+  shrunkOurs->SetVirtualDomainFromImage(shrink->GetOutput());
+  shrunkITK->SetVirtualDomainFromImage(shrink->GetOutput());
+  for (itk::ImageToImageMetricv4<Image3D, Image3D> * m :
+       { static_cast<itk::ImageToImageMetricv4<Image3D, Image3D> *>(shrunkOurs.GetPointer()),
+         static_cast<itk::ImageToImageMetricv4<Image3D, Image3D> *>(shrunkITK.GetPointer()) })
+  {
+    m->SetFixedImage(fixed);
+    m->SetMovingImage(moving);
+    m->SetMovingTransform(euler);
+    m->Initialize();
+  }
+  EXPECT_LT(RelativeDifference(shrunkOurs->GetValue(), shrunkITK->GetValue()), 1e-7);
+  EXPECT_TRUE(shrunkOurs->GetUsedFastPath());
+  EXPECT_EQ(shrunkOurs->GetNumberOfValidPoints(), shrunkITK->GetNumberOfValidPoints());
+  EXPECT_GT(RelativeDifference(shrunkOurs->GetValue(), value), 1e-6); // another domain, another value
+
+  // Two work units agree with one to rounding.
+  ours->SetMaximumNumberOfWorkUnits(1);
+  const double single = ours->GetValue();
+  ours->SetMaximumNumberOfWorkUnits(2);
+  EXPECT_LT(RelativeDifference(ours->GetValue(), single), 1e-12);
+}
+
+TEST(FastCorrelationMetric, EqualsITKCorrelationMetricIn2D)
+{
+  Image2D::SizeType size;
+  size[0] = 37;
+  size[1] = 29;
+  auto fixed = RandomImage<Image2D>(size, 41, 1.5);
+  auto moving = RandomImage<Image2D>(size, 42, 1.5);
+  // Moving = fixed plus independent noise, so the correlation is clearly nonzero.
+  itk::ImageRegionIterator<Image2D> f(fixed, fixed->GetLargestPossibleRegion());
+  itk::ImageRegionIterator<Image2D> m(moving, moving->GetLargestPossibleRegion());
+  for (; !f.IsAtEnd(); ++f, ++m)
+  {
+    m.Set(f.Get() + 0.5f * m.Get());
+  }
+  auto rigid = itk::Euler2DTransform<double>::New();
+  auto p = rigid->GetParameters();
+  p[0] = 0.05;
+  p[1] = 0.9;
+  p[2] = -0.6;
+  rigid->SetParameters(p);
+  auto ours = MakeCorrelationMetric<itk::FastCorrelationImageToImageMetricv4<Image2D>>(
+    fixed.GetPointer(), moving.GetPointer(), rigid.GetPointer());
+  auto itkMetric = MakeCorrelationMetric<itk::CorrelationImageToImageMetricv4<Image2D, Image2D>>(
+    fixed.GetPointer(), moving.GetPointer(), rigid.GetPointer());
+  std::size_t  count = 0;
+  const double expected = BruteForceCorrelation(fixed.GetPointer(), moving.GetPointer(), rigid.GetPointer(), count);
+  EXPECT_LT(expected, -0.1);
+  EXPECT_LT(RelativeDifference(ours->GetValue(), expected), 1e-12);
+  EXPECT_EQ(ours->GetNumberOfValidPoints(), count);
+  EXPECT_LT(RelativeDifference(itkMetric->GetValue(), expected), 1e-7);
+}
+
+TEST(FastCorrelationMetric, LinearRelationGivesMinusOne)
+{
+  // m = 7 - 3 f on the same grid under the identity: rho = -1, value -1 (the square hides the sign).
+  auto fixed = SmoothImage3D(16, 51);
+  auto moving = Image3D::New();
+  moving->CopyInformation(fixed);
+  moving->SetRegions(fixed->GetLargestPossibleRegion());
+  moving->Allocate();
+  itk::ImageRegionConstIterator<Image3D> f(fixed, fixed->GetLargestPossibleRegion());
+  itk::ImageRegionIterator<Image3D>      m(moving, moving->GetLargestPossibleRegion());
+  for (; !f.IsAtEnd(); ++f, ++m)
+  {
+    m.Set(7.0f - 3.0f * f.Get());
+  }
+  auto identity = itk::IdentityTransform<double, 3>::New();
+  auto metric =
+    MakeCorrelationMetric<FastCorrelation3D>(fixed.GetPointer(), moving.GetPointer(), identity.GetPointer());
+  EXPECT_NEAR(metric->GetValue(), -1.0, 1e-6); // float rounding of 7 - 3 f
+  EXPECT_NEAR(metric->GetCorrelationCoefficient(), -1.0, 1e-6);
+  EXPECT_EQ(metric->GetNumberOfValidPoints(), fixed->GetLargestPossibleRegion().GetNumberOfPixels());
+}
+
+TEST(FastCorrelationMetric, BadInputGivesClearErrors)
+{
+  auto fixed = SmoothImage3D(12, 61);
+  auto moving = SmoothImage3D(12, 62);
+  auto far = MakeEuler(fixed, 0.0, 0.0, 0.0, 500.0, 0.0, 0.0);
+  auto metric = MakeCorrelationMetric<FastCorrelation3D>(fixed.GetPointer(), moving.GetPointer(), far.GetPointer());
+  EXPECT_THROW(
+    {
+      try
+      {
+        metric->GetValue();
+      }
+      catch (const itk::ExceptionObject & e)
+      {
+        EXPECT_NE(std::string(e.GetDescription()).find("No sample lies in the overlap"), std::string::npos);
+        throw;
+      }
+    },
+    itk::ExceptionObject);
+
+  auto near = MakeEuler(fixed, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0);
+  metric->SetMovingTransform(near);
+  FastCorrelation3D::MeasureType    value;
+  FastCorrelation3D::DerivativeType derivative;
+  EXPECT_THROW(
+    {
+      try
+      {
+        metric->GetValueAndDerivative(value, derivative);
+      }
+      catch (const itk::ExceptionObject & e)
+      {
+        EXPECT_NE(std::string(e.GetDescription()).find("no derivative"), std::string::npos);
+        throw;
+      }
+    },
+    itk::ExceptionObject);
+
+  auto constant = MakeImage<Image3D>(fixed->GetLargestPossibleRegion().GetSize());
+  constant->FillBuffer(3.0f);
+  auto bad = FastCorrelation3D::New();
+  bad->SetFixedImage(fixed);
+  bad->SetMovingImage(constant);
+  bad->SetMovingTransform(near);
+  EXPECT_THROW(bad->Initialize(), itk::ExceptionObject);
 }

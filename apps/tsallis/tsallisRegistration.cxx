@@ -17,6 +17,7 @@
  *=========================================================================*/
 #include "tsallisRegistration.h"
 
+#include "itkCorrelationImageToImageMetricv4.h"
 #include "itkLinearInterpolateImageFunction.h"
 #include "itkMultiResolutionHillClimbingRegistration.h"
 #include "itkRegularStepGradientDescentOptimizerv4.h"
@@ -145,8 +146,13 @@ RegisterImages(const itk::Image<float, VDimension> * fixed, const itk::Image<flo
   registration->SetMovingImageFWHM(options.movingFWHM);
   if (options.optimizer == "regular-step")
   {
-    // A gradient optimiser needs a differentiable measure: the histogram measures switch to Parzen windows.
-    if (auto * histogramMetric = dynamic_cast<JointHistogramMetric *>(metric.GetPointer()))
+    // A gradient optimiser needs a differentiable measure: ncc becomes ITK's correlation metric (the same value,
+    // with a derivative) and the histogram measures switch to Parzen windows.
+    if (spec.name == "ncc")
+    {
+      metric = itk::CorrelationImageToImageMetricv4<ImageType, ImageType>::New().GetPointer();
+    }
+    else if (auto * histogramMetric = dynamic_cast<JointHistogramMetric *>(metric.GetPointer()))
     {
       histogramMetric->SetHistogramEstimation(itk::TsallisMetricv4Enums::HistogramEstimation::ParzenWindow);
     }
@@ -201,7 +207,8 @@ RegisterImages(const itk::Image<float, VDimension> * fixed, const itk::Image<flo
   result.hasEntropicIndex = Factory::TakesEntropicIndex(spec.name);
   result.q = result.hasEntropicIndex ? spec.q : 1.0;
   result.finalValue = registration->GetFinalMetricValue();
-  if (const auto * histogramMetric = dynamic_cast<const JointHistogramMetric *>(metric.GetPointer()))
+  const auto * histogramMetric = dynamic_cast<const JointHistogramMetric *>(metric.GetPointer());
+  if (histogramMetric && spec.name != "ncc")
   {
     result.hasEntropies = true;
     result.fixedEntropy = histogramMetric->GetFixedEntropy();
