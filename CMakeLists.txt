@@ -33,7 +33,12 @@ find_file(TsallisRegistration_ITKModuleExternal ITKModuleExternal.cmake PATHS ${
 mark_as_advanced(TsallisRegistration_ITKModuleExternal)
 
 if(TsallisRegistration_ITKModuleExternal)
-  # 2. Against an ITK build tree: ITK's external-module machinery.
+  # 2. Against an ITK build tree: ITK's external-module machinery. Its style
+  # checkers (KWStyle, a pinned clang-format) are downloaded at build time when
+  # enabled, which breaks offline builds; this module keeps its style with its
+  # own .clang-format, so they default to off here (set them ON to use them).
+  option(ITK_USE_KWSTYLE "Enable the use of KWStyle for checking coding style." OFF)
+  option(ITK_USE_CLANG_FORMAT "Enable the use of clang-format for coding style formatting." OFF)
   list(APPEND CMAKE_MODULE_PATH ${ITK_CMAKE_DIR})
   include(ITKModuleExternal)
 else()
