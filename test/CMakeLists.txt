@@ -3,6 +3,17 @@
 # Both are part of the default suite; the long studies carry the label
 # "validation" and run only on request (see README).
 
+# Inside an ITK build (or ITKModuleExternal), ITK's module system provides the
+# test dependencies of itk-module.cmake (include directories and
+# TsallisRegistration-Test_LIBRARIES); against an installed ITK the top-level
+# build has already found them and they are in ITK_LIBRARIES.
+if(COMMAND itk_module_test)
+  itk_module_test()
+  set(TsallisRegistration_TEST_LIBRARIES ${TsallisRegistration-Test_LIBRARIES})
+else()
+  set(TsallisRegistration_TEST_LIBRARIES TsallisRegistration ${ITK_LIBRARIES})
+endif()
+
 set(TsallisRegistrationUnitTests_DEFAULT_SRCS
   itkTsallisEntropyGTest.cxx
   itkTsallisMutualInformationImageToImageMetricv4GTest.cxx
@@ -51,7 +62,7 @@ endif()
 
 if(TsallisRegistration_BUILD_BENCHMARKS)
   add_executable(TsallisMetricBenchmark TsallisMetricBenchmark.cxx)
-  target_link_libraries(TsallisMetricBenchmark PRIVATE TsallisRegistration ${ITK_LIBRARIES})
+  target_link_libraries(TsallisMetricBenchmark PRIVATE ${TsallisRegistration_TEST_LIBRARIES})
   target_compile_definitions(TsallisMetricBenchmark PRIVATE ${TsallisRegistration_TEST_DATA_DEFINES})
 endif()
 
