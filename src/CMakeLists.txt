@@ -18,3 +18,8 @@ else()
     $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/include>)
   target_link_libraries(TsallisRegistration PUBLIC ${ITK_LIBRARIES})
 endif()
+
+# The headers need C++17 (if constexpr, generic lambdas): every target that
+# links the library compiles as C++17, also inside an ITK build whose own
+# default is C++11 (its module tests are configured from ITK's top directory).
+target_compile_features(TsallisRegistration PUBLIC cxx_std_17)
