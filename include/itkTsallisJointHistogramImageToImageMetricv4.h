@@ -219,6 +219,28 @@ protected:
     double        ff{ 0.0 };
     double        mm{ 0.0 };
     double        fm{ 0.0 };
+
+    /** Adds one sample (already measured from the centres); count is kept by the caller. */
+    void
+    Add(double fixedValue, double movingValue)
+    {
+      f += fixedValue;
+      m += movingValue;
+      ff += fixedValue * fixedValue;
+      mm += movingValue * movingValue;
+      fm += fixedValue * movingValue;
+    }
+    /** Adds the sums of another set of samples. */
+    void
+    Add(const SampleMoments & other)
+    {
+      count += other.count;
+      f += other.f;
+      m += other.m;
+      ff += other.ff;
+      mm += other.mm;
+      fm += other.fm;
+    }
   };
 
   /** True for measures built on SampleMoments instead of the joint histogram (default false). Such measures then

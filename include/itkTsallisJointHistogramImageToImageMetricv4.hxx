@@ -714,17 +714,8 @@ itkTsallisMetricClass::AccumulateNearestBinFast(const Geometry & g, ThreadIdType
     }
   };
   SampleMoments sums;
-  auto          addMoments = [&](double f, double m) {
-    f -= fixedMinimum;
-    m -= movingMinimum;
-    sums.f += f;
-    sums.m += m;
-    sums.ff += f * f;
-    sums.mm += m * m;
-    sums.fm += f * m;
-  };
-  // Fixed bins precomputed by Initialize() when the virtual grid is the fixed grid.
-  bool movingAtLeastTwo = true;
+  auto          addMoments = [&](double f, double m) { sums.Add(f - fixedMinimum, m - movingMinimum); };
+  bool          movingAtLeastTwo = true;
   for (unsigned int d = 0; d < D; ++d)
   {
     movingAtLeastTwo = movingAtLeastTwo && g.movingSize[d] > 1;
@@ -1264,13 +1255,7 @@ itkTsallisMetricClass::Evaluate(DerivativeType * derivative) const
       double
       operator()(double f, double m)
       {
-        f -= fixedCentre;
-        m -= movingCentre;
-        sums.f += f;
-        sums.m += m;
-        sums.ff += f * f;
-        sums.mm += m * m;
-        sums.fm += f * m;
+        sums.Add(f - fixedCentre, m - movingCentre);
         return 0.0;
       }
     };
@@ -1289,12 +1274,8 @@ itkTsallisMetricClass::Evaluate(DerivativeType * derivative) const
     SampleMoments total;
     for (ThreadIdType w = 0; w < numberOfWorkUnits; ++w)
     {
-      total.count += accumulators[w].validPoints;
-      total.f += sums[w].f;
-      total.m += sums[w].m;
-      total.ff += sums[w].ff;
-      total.mm += sums[w].mm;
-      total.fm += sums[w].fm;
+      sums[w].count = accumulators[w].validPoints;
+      total.Add(sums[w]);
     }
     this->m_NumberOfValidPoints = total.count;
     throwIfNoOverlap(total.count);
