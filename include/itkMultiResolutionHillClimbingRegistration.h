@@ -253,6 +253,10 @@ protected:
   PrintSelf(std::ostream & os, Indent indent) const override;
 
 private:
+  /** Throws, naming the first voxel, when the image has a NaN or infinite intensity. */
+  void
+  VerifyFiniteIntensities(const InternalImageType * image, const char * name) const;
+
   InternalImagePointer
   Preprocess(const InternalImageType * image, double ownFWHM, const typename InternalImageType::SpacingType & other,
              double otherFWHM) const;

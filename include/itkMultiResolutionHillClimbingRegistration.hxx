@@ -321,6 +321,25 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::EndLevel()
 
 template <typename TFixedImage, typename TMovingImage>
 void
+MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::VerifyFiniteIntensities(
+  const InternalImageType * image, const char * name) const
+{
+  const float *       pixels = image->GetBufferPointer();
+  const SizeValueType n = image->GetBufferedRegion().GetNumberOfPixels();
+  for (SizeValueType i = 0; i < n; ++i)
+  {
+    if (!std::isfinite(pixels[i]))
+    {
+      itkExceptionMacro("The " << name << " image has " << (std::isnan(pixels[i]) ? "a NaN" : "an infinite")
+                               << " intensity at index " << image->ComputeIndex(static_cast<OffsetValueType>(i))
+                               << ": registration needs finite intensities everywhere (replace such voxels, or "
+                                  "crop them away, first).");
+    }
+  }
+}
+
+template <typename TFixedImage, typename TMovingImage>
+void
 MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Update()
 {
   if (m_FixedImage.IsNull() || m_MovingImage.IsNull())
@@ -355,6 +374,10 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Update()
   auto castMoving = CastImageFilter<MovingImageType, InternalImageType>::New();
   castMoving->SetInput(m_MovingImage);
   castMoving->Update();
+  // Smoothing would spread a NaN over its whole neighbourhood, so check the inputs before pre-processing, where
+  // the voxel can still be named.
+  VerifyFiniteIntensities(castFixed->GetOutput(), "fixed");
+  VerifyFiniteIntensities(castMoving->GetOutput(), "moving");
   m_PreprocessedFixedImage = this->Preprocess(
     castFixed->GetOutput(), m_FixedImageFWHM, castMoving->GetOutput()->GetSpacing(), m_MovingImageFWHM);
   m_PreprocessedMovingImage = this->Preprocess(

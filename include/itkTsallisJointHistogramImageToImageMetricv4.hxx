@@ -438,7 +438,8 @@ itkTsallisMetricClass::ComputeIntensityRange(const ImageBase<FixedImageDimension
       const double v = static_cast<double>(pixels[i]);
       if (!std::isfinite(v))
       {
-        itkExceptionMacro("The " << name << " image contains a NaN or infinite intensity (at buffer offset " << i
+        itkExceptionMacro("The " << name << " image contains a NaN or infinite intensity (at index "
+                                 << image->ComputeIndex(static_cast<OffsetValueType>(i))
                                  << "); the joint histogram is undefined.");
       }
       lo = std::min(lo, v);

@@ -22,6 +22,8 @@
 #include "itkImageRegionIteratorWithIndex.h"
 #include "itkImageRegistrationMethodv4.h"
 #include "itkMeanSquaresImageToImageMetricv4.h"
+#include "itkMultiResolutionHillClimbingRegistration.h"
+#include "itkNormalizedTsallisMutualInformationImageToImageMetricv4.h"
 #include "itkRegistrationParameterScalesFromPhysicalShift.h"
 #include "itkTranslationTransform.h"
 
@@ -749,4 +751,42 @@ TEST(HillClimbingOptimizerv4, RecoversAKnownShiftInImageRegistrationMethodv4)
   EXPECT_EQ(firstStepPerLevel, (std::vector<double>{ 4.0, 0.5 }));
   EXPECT_EQ(levelConsistent, (std::vector<bool>{ true, true }));
   EXPECT_NEAR(optimizer->GetValue(), 0.0, 1.0);
+}
+
+TEST(MultiResolutionHillClimbingRegistration, NamesTheFirstNonFiniteInputVoxel)
+{
+  // Smoothing in the pre-processing would spread a NaN over its neighbourhood; the registration must reject the
+  // input itself and name the voxel the user has to mend.
+  using RegistrationType = itk::MultiResolutionHillClimbingRegistration<ImageType, ImageType>;
+  auto run = [](ImageType * fixed, ImageType * moving) -> std::string {
+    auto registration = RegistrationType::New();
+    registration->SetFixedImage(fixed);
+    registration->SetMovingImage(moving);
+    registration->SetMetric(itk::NormalizedTsallisMutualInformationImageToImageMetricv4<ImageType>::New());
+    registration->SetSamplingResolutions({ 2.0, 1.0 });
+    try
+    {
+      registration->Update();
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      return e.GetDescription();
+    }
+    return "";
+  };
+  auto fixed = MakeBlob(24, 22, 1.0);
+  auto moving = MakeBlob(24, 22, 1.0);
+  moving->SetPixel({ { 5, 9 } }, std::numeric_limits<float>::quiet_NaN());
+  moving->SetPixel({ { 30, 40 } }, std::numeric_limits<float>::quiet_NaN());
+  const std::string nanMessage = run(fixed, moving);
+  EXPECT_NE(nanMessage.find("The moving image has a NaN intensity at index [5, 9]"), std::string::npos) << nanMessage;
+
+  auto fixedInf = MakeBlob(24, 22, 1.0);
+  fixedInf->SetPixel({ { 17, 3 } }, -std::numeric_limits<float>::infinity());
+  const std::string infMessage = run(fixedInf, MakeBlob(24, 22, 1.0));
+  EXPECT_NE(infMessage.find("The fixed image has an infinite intensity at index [17, 3]"), std::string::npos)
+    << infMessage;
+
+  // The same images without the bad voxels register (the check does not refuse good input).
+  EXPECT_EQ(run(MakeBlob(24, 22, 1.0), MakeBlob(24, 22, 1.0)), "");
 }

@@ -919,6 +919,9 @@ TEST(TsallisMetric, BadInputGivesClearErrors)
     expectMessage([&] { MakeMetric<MIMetric3D>(bad, moving, identity, 1.0); }, "NaN or infinite");
     expectMessage([&] { MakeMetric<MIMetric3D>(fixed, bad, identity, 1.0); }, "NaN or infinite");
   }
+  // The message names the voxel: buffer offset 100 of a 12^3 image is index [4, 8, 0], offset 7 is [7, 0, 0].
+  expectMessage([&] { MakeMetric<MIMetric3D>(withNaN, moving, identity, 1.0); }, "at index [4, 8, 0]");
+  expectMessage([&] { MakeMetric<MIMetric3D>(fixed, withInf, identity, 1.0); }, "at index [7, 0, 0]");
 
   // Constant images.
   auto constant = MakeImage<Image3D>(size);
