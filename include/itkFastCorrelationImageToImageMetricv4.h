@@ -44,7 +44,8 @@ namespace itk
  *
  * It has no derivative (GetDerivative() and GetValueAndDerivative() throw): use it with a value-only optimiser
  * such as HillClimbingOptimizerv4, as the paper's "Correlation" measure is. The histogram options of the base
- * class (entropic index, bins, estimation) do not affect it, and its entropies are not computed.
+ * class (entropic index, bins, estimation) do not affect it, and its entropies are not computed (ComputesEntropies()
+ * is false).
  *
  * \par References
  * H. T. Amaral-Silva et al., "Validation of Tsallis Entropy In Inter-Modality Neuroimage Registration" (the

@@ -172,6 +172,15 @@ public:
   /** True when the last evaluation used the fast path for matrix-offset transforms. */
   itkGetConstMacro(UsedFastPath, bool);
 
+  /** True when evaluations build the joint histogram, so that GetJointHistogram(), the entropies and
+   * GetMutualInformation() describe the last evaluation; false for measures built on sample moments (such as
+   * FastCorrelationImageToImageMetricv4), whose histogram and entropies stay empty. */
+  bool
+  ComputesEntropies() const
+  {
+    return !this->UsesSampleMoments();
+  }
+
   void
   Initialize() override;
 

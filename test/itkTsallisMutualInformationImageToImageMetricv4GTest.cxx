@@ -378,6 +378,7 @@ TEST(TsallisMetric, MatchesBruteForceForAllDefinitionsAndQ)
       EXPECT_EQ(mi->GetUsedFastPath(), pass != 1);
       EXPECT_LT(RelativeDifference(mi->GetFixedEntropy(), ref.SA(q)), 1e-10);
       EXPECT_LT(RelativeDifference(mi->GetMovingEntropy(), ref.SB(q)), 1e-10);
+      EXPECT_TRUE(mi->ComputesEntropies());
       EXPECT_LT(RelativeDifference(mi->GetJointEntropy(), ref.SAB(q)), 1e-10);
       mi->SetMutualInformationDefinition(Enums::MutualInformationDefinition::Additive);
       EXPECT_LT(RelativeDifference(-mi->GetValue(), ref.AdditiveMI(q)), 1e-10) << "q=" << q;
@@ -1176,6 +1177,7 @@ TEST(FastCorrelationMetric, LinearRelationGivesMinusOne)
   EXPECT_NEAR(metric->GetValue(), -1.0, 1e-6); // float rounding of 7 - 3 f
   EXPECT_NEAR(metric->GetCorrelationCoefficient(), -1.0, 1e-6);
   EXPECT_EQ(metric->GetNumberOfValidPoints(), fixed->GetLargestPossibleRegion().GetNumberOfPixels());
+  EXPECT_FALSE(metric->ComputesEntropies()); // a moments measure: no histogram, no entropies
 }
 
 TEST(FastCorrelationMetric, BadInputGivesClearErrors)

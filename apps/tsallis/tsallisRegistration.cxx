@@ -208,7 +208,7 @@ RegisterImages(const itk::Image<float, VDimension> * fixed, const itk::Image<flo
   result.q = result.hasEntropicIndex ? spec.q : 1.0;
   result.finalValue = registration->GetFinalMetricValue();
   const auto * histogramMetric = dynamic_cast<const JointHistogramMetric *>(metric.GetPointer());
-  if (histogramMetric && spec.name != "ncc")
+  if (histogramMetric && histogramMetric->ComputesEntropies())
   {
     result.hasEntropies = true;
     result.fixedEntropy = histogramMetric->GetFixedEntropy();
