@@ -1079,7 +1079,7 @@ RunCaptureRangeStudy(const CaptureImageType * fixed, const CaptureImageType * mo
       {
         row.finalParameters.clear();
         row.success = false;
-        row.status = "error: " + OneLine(e.GetDescription());
+        row.status = "error: " + ExceptionText(e);
       }
       catch (const std::exception & e)
       {

@@ -1162,7 +1162,7 @@ RunClinicalStudy(const std::vector<ClinicalPair> & pairs, const ClinicalSettings
         catch (const itk::ExceptionObject & e)
         {
           row.status = "failed";
-          row.message = OneLine(e.GetDescription());
+          row.message = ExceptionText(e);
         }
         catch (const std::invalid_argument & e)
         {

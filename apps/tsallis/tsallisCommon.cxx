@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <regex>
 #include <sstream>
 #include <unistd.h>
 #include <zlib.h>
@@ -55,6 +56,16 @@ OneLine(const std::string & text)
   return out;
 }
 
+std::string
+ExceptionText(const itk::ExceptionObject & e)
+{
+  const std::string text = OneLine(e.GetDescription());
+  // itkExceptionMacro: "ITK ERROR: " + GetNameOfClass() + "(" + this + "): " + message; itkGenericExceptionMacro:
+  // "ITK ERROR: " + message.
+  static const std::regex prefix(R"(^ITK ERROR: ([A-Za-z0-9_:]*\((0x)?[0-9A-Fa-f]+\): )?)");
+  return std::regex_replace(text, prefix, "", std::regex_constants::format_first_only);
+}
+
 int
 RunCommand(const std::string & commandName, const std::function<int()> & body)
 {
@@ -82,7 +93,7 @@ RunCommand(const std::string & commandName, const std::function<int()> & body)
   }
   catch (const itk::ExceptionObject & e)
   {
-    std::cerr << prefixed(e.GetDescription()) << '\n';
+    std::cerr << prefixed(ExceptionText(e)) << '\n';
     return 1;
   }
   catch (const std::exception & e)
@@ -600,7 +611,7 @@ ReadImageInformation(const std::string & path)
   }
   catch (const itk::ExceptionObject & e)
   {
-    throw InputError("cannot read image '" + path + "': " + OneLine(e.GetDescription()));
+    throw InputError("cannot read image '" + path + "': " + ExceptionText(e));
   }
   return info;
 }
@@ -675,7 +686,7 @@ ReadImage(const std::string & path)
   }
   catch (const itk::ExceptionObject & e)
   {
-    throw InputError("cannot read image '" + path + "' (truncated or corrupt?): " + OneLine(e.GetDescription()));
+    throw InputError("cannot read image '" + path + "' (truncated or corrupt?): " + ExceptionText(e));
   }
 }
 
@@ -793,7 +804,7 @@ WriteImage(const itk::Image<float, VDimension> * image, const std::string & path
     }
     catch (const itk::ExceptionObject & e)
     {
-      throw std::runtime_error("cannot write image '" + path + "': " + OneLine(e.GetDescription()));
+      throw std::runtime_error("cannot write image '" + path + "': " + ExceptionText(e));
     }
   });
 }
@@ -847,7 +858,7 @@ WriteTransform(const TransformBaseType * transform, const std::string & path)
     }
     catch (const itk::ExceptionObject & e)
     {
-      throw std::runtime_error("cannot write transform '" + path + "': " + OneLine(e.GetDescription()));
+      throw std::runtime_error("cannot write transform '" + path + "': " + ExceptionText(e));
     }
   });
 }
@@ -871,7 +882,7 @@ ReadTransform(const std::string & path)
   }
   catch (const itk::ExceptionObject & e)
   {
-    throw InputError("cannot read transform '" + path + "': " + OneLine(e.GetDescription()));
+    throw InputError("cannot read transform '" + path + "': " + ExceptionText(e));
   }
 }
 

@@ -58,6 +58,11 @@ RunCommand(const std::string & commandName, const std::function<int()> & body);
 std::string
 OneLine(const std::string & text);
 
+/** The description of an ITK exception as one line for a user: without the "ITK ERROR: ClassName(0x55...): "
+ * prefix that itkExceptionMacro adds (a pointer tells a user nothing). */
+std::string
+ExceptionText(const itk::ExceptionObject & e);
+
 /** \class ArgumentParser
  * \brief Declares the options of a subcommand, parses them and converts their values with range checks.
  *

@@ -5,22 +5,16 @@
  *  (overlap_peaks.csv) and the figures (PNG, drawn with VTK).
  *=========================================================================*/
 #include "tsallisCommands.h"
+#include "tsallisCommon.h"
 #include "tsallisFigures.h"
 #include "tsallisOverlapStudy.h"
 
 #include "itkMacro.h"
 #include "itksys/SystemTools.hxx"
 
-#include <cerrno>
-#include <cstdio>
-#include <cmath>
-#include <cstdlib>
-#include <fstream>
 #include <functional>
 #include <iomanip>
 #include <iostream>
-#include <map>
-#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -30,215 +24,73 @@ namespace
 {
 const char * const CommandName = "tsallis overlap";
 
-/** A wrong command line: the message is printed as one line and the command exits with 2. */
-class UsageError : public std::runtime_error
+std::string
+JoinList(const std::vector<double> & values)
 {
-public:
-  explicit UsageError(const std::string & message)
-    : std::runtime_error(message)
-  {}
-};
-
-void
-PrintHelp(std::ostream & os)
-{
-  const tsallis::OverlapStudySettings d;
-  auto                                list = [](const std::vector<double> & v) {
-    std::string s;
-    for (std::size_t i = 0; i < v.size(); ++i)
-    {
-      s += (i ? "," : "") + tsallis::FormatNumber(v[i]);
-    }
-    return s;
-  };
-  os << "Usage: tsallis overlap --out DIR [options]\n"
-        "\n"
-        "Experiment 1 (Studholme 1999 half-circle model): two binary images of the upper half disc of radius R,\n"
-        "image A on the strip |y| <= H, image B on the field of view |x| <= FOV/2, |y| <= H rotated by theta about\n"
-        "the disc centre. The joint histogram is computed from exact areas of the overlap (no sampling). Writes\n"
-        "DIR/overlap.csv (every measure per FOV and theta), DIR/overlap_peaks.csv (where each measure peaks) and,\n"
-        "unless --no-figures, one PNG per measure (curves per FOV) and one per FOV (measures rescaled to [0,1]).\n"
-        "Figures need an X display: run under 'xvfb-run -a' on a machine without one.\n"
-        "\n"
-        "Options:\n"
-        "  --out DIR          output directory (created if needed; required)\n"
-        "  --q LIST           entropic indices of MIT / NMIT, comma separated, each > 0 (default "
-     << list(d.Qs)
-     << ")\n"
-        "  --fov LIST         fields of view, in units of R, comma separated, each > 0 (default "
-     << list(d.FieldsOfView)
-     << ")\n"
-        "  --theta-min DEG    first angle (default "
-     << tsallis::FormatNumber(d.ThetaMinDegrees)
-     << ")\n"
-        "  --theta-max DEG    last angle (default "
-     << tsallis::FormatNumber(d.ThetaMaxDegrees)
-     << ")\n"
-        "  --theta-step DEG   angle step, > 0 (default "
-     << tsallis::FormatNumber(d.ThetaStepDegrees)
-     << ")\n"
-        "  --radius R         disc radius, > 0 (default "
-     << tsallis::FormatNumber(d.Radius)
-     << ")\n"
-        "  --half-height H    half height of both fields of view, > 0 (default "
-     << tsallis::FormatNumber(d.HalfHeight)
-     << ")\n"
-        "  --no-figures       write the tables only\n"
-        "  --help             print this help\n";
-}
-
-double
-ParseNumber(const std::string & option, const std::string & text)
-{
-  const char * begin = text.c_str();
-  char *       end = nullptr;
-  errno = 0;
-  const double v = std::strtod(begin, &end);
-  if (text.empty() || end == begin || *end != '\0' || errno == ERANGE || !std::isfinite(v))
+  std::string text;
+  for (std::size_t i = 0; i < values.size(); ++i)
   {
-    throw UsageError("--" + option + " needs a number, got '" + text + "'");
+    text += (i ? "," : "") + tsallis::FormatNumber(values[i]);
   }
-  return v;
-}
-
-std::vector<double>
-ParseList(const std::string & option, const std::string & text, bool positive)
-{
-  std::vector<double> values;
-  std::string         item;
-  std::istringstream  in(text);
-  while (std::getline(in, item, ','))
-  {
-    const double v = ParseNumber(option, item);
-    if (positive && !(v > 0.0))
-    {
-      throw UsageError("--" + option + " needs numbers greater than 0, got '" + item + "'");
-    }
-    values.push_back(v);
-  }
-  if (values.empty() || (!text.empty() && text.back() == ','))
-  {
-    throw UsageError("--" + option + " needs a comma-separated list of numbers, got '" + text + "'");
-  }
-  return values;
+  return text;
 }
 
 struct Arguments
 {
-  bool                          Help{ false };
   bool                          Figures{ true };
   std::string                   OutputDirectory;
   tsallis::OverlapStudySettings Settings;
 };
 
-Arguments
-ParseArguments(int argc, char * argv[])
+/** Parses the command line; returns false when --help was printed. */
+bool
+ParseArguments(int argc, char * argv[], Arguments & args)
 {
-  const std::set<std::string>        valued = { "out",       "q",          "fov",    "theta-min",
-                                                "theta-max", "theta-step", "radius", "half-height" };
-  const std::set<std::string>        flags = { "no-figures", "help" };
-  std::map<std::string, std::string> given;
-  for (int i = 0; i < argc; ++i)
+  const tsallis::OverlapStudySettings d;
+  tsallis::ArgumentParser             parser(
+    CommandName,
+    "Experiment 1 (Studholme 1999 half-circle model): two binary images of the upper half disc of radius R, image A "
+                "on the strip |y| <= H, image B on the field of view |x| <= FOV/2, |y| <= H rotated by theta about the disc "
+                "centre. The joint histogram is computed from exact areas of the overlap (no sampling). Writes "
+                "DIR/overlap.csv (every measure per FOV and theta), DIR/overlap_peaks.csv (where each measure peaks) and, "
+                "unless --no-figures, one PNG per measure (curves per FOV) and one per FOV (measures rescaled to [0,1]). "
+                "Figures need an X display: run under 'xvfb-run -a' on a machine without one.");
+  parser.AddOption("out", "DIR", "output directory (created if needed)", "", true);
+  parser.AddOption("q", "LIST", "entropic indices of MIT and NMIT, comma separated, each > 0", JoinList(d.Qs));
+  parser.AddOption("fov", "LIST", "fields of view, in units of R, comma separated, each > 0", JoinList(d.FieldsOfView));
+  parser.AddOption("theta-min", "DEG", "first angle", tsallis::FormatNumber(d.ThetaMinDegrees));
+  parser.AddOption("theta-max", "DEG", "last angle", tsallis::FormatNumber(d.ThetaMaxDegrees));
+  parser.AddOption("theta-step", "DEG", "angle step (> 0)", tsallis::FormatNumber(d.ThetaStepDegrees));
+  parser.AddOption("radius", "R", "disc radius (> 0)", tsallis::FormatNumber(d.Radius));
+  parser.AddOption("half-height", "H", "half height of both fields of view (> 0)", tsallis::FormatNumber(d.HalfHeight));
+  parser.AddFlag("no-figures", "write the tables only");
+  if (!parser.Parse(argc, argv))
   {
-    std::string arg = argv[i];
-    if (arg == "-h")
-    {
-      arg = "--help";
-    }
-    if (arg.rfind("--", 0) != 0 || arg.size() == 2)
-    {
-      throw UsageError("unexpected argument '" + arg + "' (run 'tsallis overlap --help')");
-    }
-    std::string name = arg.substr(2);
-    std::string value;
-    bool        hasValue = false;
-    const auto  equals = name.find('=');
-    if (equals != std::string::npos)
-    {
-      value = name.substr(equals + 1);
-      name = name.substr(0, equals);
-      hasValue = true;
-    }
-    if (flags.count(name))
-    {
-      if (hasValue)
-      {
-        throw UsageError("--" + name + " takes no value");
-      }
-    }
-    else if (valued.count(name))
-    {
-      if (!hasValue)
-      {
-        if (i + 1 >= argc)
-        {
-          throw UsageError("--" + name + " needs a value");
-        }
-        value = argv[++i];
-      }
-    }
-    else
-    {
-      throw UsageError("unknown option '--" + name + "' (run 'tsallis overlap --help')");
-    }
-    if (given.count(name))
-    {
-      throw UsageError("--" + name + " is given twice");
-    }
-    given[name] = value;
+    return false;
   }
-
-  Arguments args;
-  if (given.count("help"))
+  args.Figures = !parser.GetFlag("no-figures");
+  args.OutputDirectory = parser.GetString("out");
+  if (args.OutputDirectory.empty())
   {
-    args.Help = true;
-    return args;
+    throw tsallis::UsageError("--out needs a directory");
   }
-  args.Figures = given.count("no-figures") == 0;
-  if (!given.count("out") || given["out"].empty())
-  {
-    throw UsageError("--out DIR is required (run 'tsallis overlap --help')");
-  }
-  args.OutputDirectory = given["out"];
   tsallis::OverlapStudySettings & s = args.Settings;
-  if (given.count("q"))
-  {
-    s.Qs = ParseList("q", given["q"], true);
-  }
-  if (given.count("fov"))
-  {
-    s.FieldsOfView = ParseList("fov", given["fov"], true);
-  }
-  const auto positive = [&](const char * name, double & target) {
-    if (given.count(name))
-    {
-      target = ParseNumber(name, given[name]);
-      if (!(target > 0.0))
-      {
-        throw UsageError(std::string("--") + name + " needs a number greater than 0, got '" + given[name] + "'");
-      }
-    }
-  };
-  if (given.count("theta-min"))
-  {
-    s.ThetaMinDegrees = ParseNumber("theta-min", given["theta-min"]);
-  }
-  if (given.count("theta-max"))
-  {
-    s.ThetaMaxDegrees = ParseNumber("theta-max", given["theta-max"]);
-  }
-  positive("theta-step", s.ThetaStepDegrees);
-  positive("radius", s.Radius);
-  positive("half-height", s.HalfHeight);
+  s.Qs = parser.GetDoubleList("q", 0, 0.0, true);
+  s.FieldsOfView = parser.GetDoubleList("fov", 0, 0.0, true);
+  s.ThetaMinDegrees = parser.GetDouble("theta-min");
+  s.ThetaMaxDegrees = parser.GetDouble("theta-max");
+  s.ThetaStepDegrees = parser.GetPositiveDouble("theta-step");
+  s.Radius = parser.GetPositiveDouble("radius");
+  s.HalfHeight = parser.GetPositiveDouble("half-height");
   try
   {
     tsallis::VerifyOverlapStudySettings(s);
   }
   catch (const std::invalid_argument & e)
   {
-    throw UsageError(e.what());
+    throw tsallis::UsageError(e.what());
   }
-  return args;
+  return true;
 }
 
 std::string
@@ -247,29 +99,12 @@ JoinPath(const std::string & directory, const std::string & name)
   return directory + (directory.back() == '/' ? "" : "/") + name;
 }
 
-void
-WriteTextFile(const std::string & path, const std::function<void(std::ostream &)> & write)
+std::string
+ToText(const std::function<void(std::ostream &)> & write)
 {
-  // Write to a temporary file and rename it, so that an interrupted run never leaves a truncated table.
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary);
-    if (!out)
-    {
-      throw std::runtime_error("cannot write '" + temporary + "'");
-    }
-    write(out);
-    out.close();
-    if (!out)
-    {
-      throw std::runtime_error("cannot write '" + temporary + "'");
-    }
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0)
-  {
-    std::remove(temporary.c_str());
-    throw std::runtime_error("cannot rename '" + temporary + "' to '" + path + "'");
-  }
+  std::ostringstream os;
+  write(os);
+  return os.str();
 }
 
 int
@@ -278,19 +113,17 @@ Run(const Arguments & args)
   const std::string & dir = args.OutputDirectory;
   if (itksys::SystemTools::FileExists(dir) && !itksys::SystemTools::FileIsDirectory(dir))
   {
-    throw UsageError("--out '" + dir + "' exists and is not a directory");
+    throw tsallis::UsageError("--out '" + dir + "' exists and is not a directory");
   }
-  if (!itksys::SystemTools::MakeDirectory(dir))
-  {
-    throw std::runtime_error("cannot create the output directory '" + dir + "'");
-  }
+  tsallis::CreateDirectories(dir);
 
   const tsallis::OverlapStudyTable table = tsallis::RunOverlapStudy(args.Settings);
   const auto                       peaks = tsallis::FindOverlapStudyPeaks(table);
   const std::string                csv = JoinPath(dir, "overlap.csv");
-  WriteTextFile(csv, [&](std::ostream & os) { tsallis::WriteOverlapStudyCsv(table, os); });
-  WriteTextFile(JoinPath(dir, "overlap_peaks.csv"),
-                [&](std::ostream & os) { tsallis::WriteOverlapStudyPeaksCsv(peaks, os); });
+  // Atomic writes: an interrupted run never leaves a truncated table.
+  tsallis::WriteTextFile(csv, ToText([&](std::ostream & os) { tsallis::WriteOverlapStudyCsv(table, os); }));
+  tsallis::WriteTextFile(JoinPath(dir, "overlap_peaks.csv"),
+                         ToText([&](std::ostream & os) { tsallis::WriteOverlapStudyPeaksCsv(peaks, os); }));
 
   std::cout << "tsallis overlap: " << table.Rows.size() << " rows (" << table.Settings.FieldsOfView.size() << " FOV x "
             << table.ThetaDegrees.size() << " angles) in " << csv << '\n';
@@ -336,29 +169,12 @@ Run(const Arguments & args)
 int
 tsallis::RunOverlapCommand(int argc, char * argv[])
 {
-  try
-  {
-    const Arguments args = ParseArguments(argc, argv);
-    if (args.Help)
+  return tsallis::RunCommand(CommandName, [&]() {
+    Arguments args;
+    if (!ParseArguments(argc, argv, args))
     {
-      PrintHelp(std::cout);
       return 0;
     }
     return Run(args);
-  }
-  catch (const UsageError & e)
-  {
-    std::cerr << CommandName << ": " << e.what() << '\n';
-    return 2;
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    std::cerr << CommandName << ": " << e.GetDescription() << '\n';
-    return 1;
-  }
-  catch (const std::exception & e)
-  {
-    std::cerr << CommandName << ": " << e.what() << '\n';
-    return 1;
-  }
+  });
 }

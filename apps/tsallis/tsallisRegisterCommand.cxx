@@ -191,7 +191,7 @@ Register(const tsallis::ArgumentParser & parser, tsallis::RegistrationOptions op
   catch (const itk::ExceptionObject & e)
   {
     // A metric that finds too few points in the overlap is bad input, not a crash.
-    throw tsallis::InputError("registration failed (do the images overlap?): " + tsallis::OneLine(e.GetDescription()));
+    throw tsallis::InputError("registration failed: " + tsallis::ExceptionText(e));
   }
 
   tsallis::WriteTransform(result.transform, parser.GetString("output-transform"));

@@ -17,6 +17,8 @@
  *=========================================================================*/
 #include "tsallisRegistration.h"
 
+#include "tsallisCommon.h"
+
 #include "itkCorrelationImageToImageMetricv4.h"
 #include "itkLinearInterpolateImageFunction.h"
 #include "itkMultiResolutionHillClimbingRegistration.h"
@@ -69,13 +71,7 @@ VerifyRegistrationOptions(const RegistrationOptions & options)
   }
   catch (const itk::ExceptionObject & e)
   {
-    std::string       message = e.GetDescription();
-    const std::string prefix = "ITK ERROR: ";
-    if (message.compare(0, prefix.size(), prefix) == 0)
-    {
-      message = message.substr(prefix.size());
-    }
-    throw std::invalid_argument(message);
+    throw std::invalid_argument(ExceptionText(e));
   }
   if (options.bins < 2)
   {
