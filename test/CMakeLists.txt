@@ -91,3 +91,77 @@ if(TARGET TsallisTool)
   add_executable(TsallisCornerError TsallisCornerError.cxx)
   target_link_libraries(TsallisCornerError PRIVATE TsallisTool ${ITK_LIBRARIES})
 endif()
+
+# The tool's error contract, end to end: each test runs the built tsallis binary once on a bad command line or bad
+# input (fixtures written by CheckToolCommand.cmake) and checks the exit code, the one-line message, and that
+# nothing was written or overwritten. Label "tool".
+if(TARGET tsallis)
+  function(tsallis_cli_test name rc pattern)
+    cmake_parse_arguments(CLI "MULTILINE" "" "ARGS;ABSENT;PRESERVE" ${ARGN})
+    set(oneLine ON)
+    if(CLI_MULTILINE)
+      set(oneLine OFF)
+    endif()
+    add_test(NAME tsallis.cli.${name}
+      COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:tsallis>
+              -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli/${name}
+              "-DARGS=${CLI_ARGS}" -DEXPECT_RC=${rc} "-DEXPECT_STDERR=${pattern}" -DONE_LINE=${oneLine}
+              "-DEXPECT_ABSENT=${CLI_ABSENT}" "-DPRESERVE=${CLI_PRESERVE}"
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/CheckToolCommand.cmake)
+    set_tests_properties(tsallis.cli.${name} PROPERTIES LABELS tool TIMEOUT 180)
+  endfunction()
+
+  tsallis_cli_test(no-command 2 "^Usage: tsallis <command>" MULTILINE)
+  tsallis_cli_test(unknown-command 2 "^tsallis: unknown command 'bogus'" ARGS bogus)
+  tsallis_cli_test(unknown-option 2 "^tsallis register: unknown option '--colour'"
+    ARGS register --fixed @grad2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --colour red
+    ABSENT @out.tfm)
+  tsallis_cli_test(missing-argument 2 "^tsallis register: --moving is required"
+    ARGS register --fixed @grad2d.nrrd --output-transform @out.tfm)
+  tsallis_cli_test(missing-value 2 "^tsallis register: --bins needs a value"
+    ARGS register --fixed @grad2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --bins)
+  tsallis_cli_test(missing-file 2 "^tsallis register: cannot read image '[^']*missing.nii.gz': no such file"
+    ARGS register --fixed @missing.nii.gz --moving @grad2d.nrrd --output-transform @out.tfm ABSENT @out.tfm)
+  tsallis_cli_test(unreadable-file 2 "^tsallis register: cannot read image '[^']*junk.nii.gz'"
+    ARGS register --fixed @grad2d.nrrd --moving @junk.nii.gz --output-transform @out.tfm ABSENT @out.tfm)
+  tsallis_cli_test(wrong-dimension 2 "is 2D but the moving image '[^']*grad3d.nrrd' is 3D"
+    ARGS register --fixed @grad2d.nrrd --moving @grad3d.nrrd --output-transform @out.tfm ABSENT @out.tfm)
+  tsallis_cli_test(q-zero 2 "^tsallis register: the entropic index q must be a number > 0, not '0'"
+    ARGS register --fixed @grad2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --metric mit:0
+    ABSENT @out.tfm)
+  tsallis_cli_test(q-negative 2 "^tsallis register: --q must be a number greater than 0 and at most 1e\\+06, got .-0.5."
+    ARGS register --fixed @grad2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --metric nmit --q -0.5
+    ABSENT @out.tfm)
+  tsallis_cli_test(too-few-bins 2 "^tsallis register: --bins must be an integer between 2 and"
+    ARGS register --fixed @grad2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --bins 1
+    ABSENT @out.tfm)
+  tsallis_cli_test(unknown-metric 2 "^tsallis register: .*unknown.*'entropy'"
+    ARGS register --fixed @grad2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --metric entropy
+    ABSENT @out.tfm)
+  tsallis_cli_test(constant-image 2 "^tsallis register: registration failed: The fixed image is constant"
+    ARGS register --fixed @const2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --quiet
+    ABSENT @out.tfm)
+  tsallis_cli_test(nan-image 2 "^tsallis register: registration failed: The fixed image has a NaN intensity at index \\[10, 10\\]"
+    ARGS register --fixed @nan2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --quiet
+    ABSENT @out.tfm)
+  tsallis_cli_test(empty-overlap 2 "^tsallis register: registration failed: .*overlap"
+    ARGS register --fixed @grad2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --quiet
+         --initial-transform @far.tfm
+    ABSENT @out.tfm)
+  tsallis_cli_test(output-onto-input 2 "^tsallis register: refusing to write '[^']*grad2d.nrrd' over the input"
+    ARGS register --fixed @grad2d.nrrd --moving @const2d.nrrd --output-transform @grad2d.nrrd
+    PRESERVE @grad2d.nrrd)
+  tsallis_cli_test(overlap-missing-out 2 "^tsallis overlap: --out is required" ARGS overlap)
+  tsallis_cli_test(overlap-bad-q 2 "^tsallis overlap: --q must be a comma-separated list of numbers greater than 0"
+    ARGS overlap --out @study --q 1,0 ABSENT @study)
+  tsallis_cli_test(overlap-out-is-a-file 2 "^tsallis overlap: --out '[^']*grad2d.nrrd' exists and is not a directory"
+    ARGS overlap --out @grad2d.nrrd --no-figures PRESERVE @grad2d.nrrd)
+  tsallis_cli_test(phantom-bad-seed 2 "^tsallis phantom: --seed must be an integer"
+    ARGS phantom --out @phantom --seed abc ABSENT @phantom)
+  tsallis_cli_test(capture-range-missing-truth 2 "^tsallis capture-range: --truth is required"
+    ARGS capture-range --fixed @grad3d.nrrd --moving @grad3d.nrrd --out @study ABSENT @study)
+  tsallis_cli_test(clinical-missing-manifest 2 "^tsallis clinical: cannot read the manifest '[^']*pairs.csv'"
+    ARGS clinical --manifest @pairs.csv --out @study)
+  tsallis_cli_test(report-missing-study 2 "^tsallis report: cannot read the study directory '[^']*nowhere'"
+    ARGS report --out @nowhere ABSENT @nowhere)
+endif()

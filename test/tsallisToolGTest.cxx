@@ -182,6 +182,30 @@ TEST(TsallisToolArguments, RunCommandExitCodesAndOneLine)
   EXPECT_EQ(captured.str(), "tsallis x: bad\ntsallis x: missing file\ntsallis x: boom\n");
 }
 
+TEST(TsallisToolArguments, ItkExceptionsLoseTheirPrefix)
+{
+  // What itkExceptionMacro and itkGenericExceptionMacro put before the message means nothing to a user.
+  const auto text = [](const char * description) {
+    return tsallis::ExceptionText(itk::ExceptionObject(__FILE__, __LINE__, description, "test"));
+  };
+  EXPECT_EQ(text("ITK ERROR: NormalizedTsallisMutualInformationImageToImageMetricv4(0x55bf22efb4e0): The fixed\n"
+                 "  image is constant."),
+            "The fixed image is constant.");
+  EXPECT_EQ(text("ITK ERROR: plain message"), "plain message");
+  EXPECT_EQ(text("no prefix (0x12): kept"), "no prefix (0x12): kept");
+  EXPECT_EQ(text("Later ITK ERROR: Foo(0x1): kept"), "Later ITK ERROR: Foo(0x1): kept");
+
+  // Through RunCommand: exit code 1 and the message alone.
+  std::ostringstream captured;
+  auto *             old = std::cerr.rdbuf(captured.rdbuf());
+  const int          code = tsallis::RunCommand("tsallis x", []() -> int {
+    throw itk::ExceptionObject(__FILE__, __LINE__, "ITK ERROR: Filter(0xdeadbeef): it broke", "test");
+  });
+  std::cerr.rdbuf(old);
+  EXPECT_EQ(code, 1);
+  EXPECT_EQ(captured.str(), "tsallis x: it broke\n");
+}
+
 // ------------------------------------------------------------------------------------------------ images
 
 TEST(TsallisToolImages, WriteReadDimensionAndErrors)

@@ -1,0 +1,128 @@
+# Runs the tsallis tool once with a bad command line or bad input and checks the tool's error contract (see
+# apps/tsallis/tsallisCommon.h): the expected exit code, a message matching a pattern, one line on stderr without
+# ITK's "ITK ERROR: Class(0x...)" prefix, no output file left behind and no input changed.
+#
+#   cmake -DTOOL=path/to/tsallis -DWORK_DIR=dir "-DARGS=register;--fixed;@const2d.nrrd;..." -DEXPECT_RC=2
+#         "-DEXPECT_STDERR=regex" [-DONE_LINE=OFF] ["-DEXPECT_ABSENT=@out.tfm;..."] ["-DPRESERVE=@grad2d.nrrd"]
+#         -P CheckToolCommand.cmake
+#
+# "@name" in ARGS, EXPECT_ABSENT and PRESERVE stands for WORK_DIR/name. WORK_DIR is emptied and filled with these
+# fixtures, all written as text so that no binary data lives in the repository:
+#   grad2d.nrrd   2D float 32x32, a smooth pattern;      grad3d.nrrd  3D float 16x16x8, a smooth pattern
+#   const2d.nrrd  2D float 32x32, every pixel 5;          nan2d.nrrd   grad2d with a NaN at index [10, 10]
+#   junk.nii.gz   a text file with an image's name;       far.tfm      a 2D affine transform shifting 10 km
+foreach(required TOOL WORK_DIR EXPECT_RC EXPECT_STDERR)
+  if(NOT DEFINED ${required})
+    message(FATAL_ERROR "CheckToolCommand.cmake needs -D${required}=...")
+  endif()
+endforeach()
+if(NOT DEFINED ONE_LINE)
+  set(ONE_LINE ON)
+endif()
+
+file(REMOVE_RECURSE "${WORK_DIR}")
+file(MAKE_DIRECTORY "${WORK_DIR}")
+
+# A NRRD image with ASCII encoding. kind: grad, const or nan.
+function(write_nrrd path kind nx ny nz)
+  set(values "")
+  if(nz GREATER 1)
+    set(header "dimension: 3\nsizes: ${nx} ${ny} ${nz}\nspacings: 1 1 1\n")
+  else()
+    set(header "dimension: 2\nsizes: ${nx} ${ny}\nspacings: 1 1\n")
+  endif()
+  math(EXPR lastX "${nx} - 1")
+  math(EXPR lastY "${ny} - 1")
+  math(EXPR lastZ "${nz} - 1")
+  foreach(z RANGE ${lastZ})
+    foreach(y RANGE ${lastY})
+      set(row "")
+      foreach(x RANGE ${lastX})
+        if(kind STREQUAL "const")
+          set(v 5)
+        elseif(kind STREQUAL "nan" AND x EQUAL 10 AND y EQUAL 10)
+          set(v nan)
+        else()
+          math(EXPR v "(${x} * 7 + ${y} * 3 + ${z} * 5) % 17")
+        endif()
+        string(APPEND row "${v} ")
+      endforeach()
+      string(APPEND values "${row}\n")
+    endforeach()
+  endforeach()
+  file(WRITE "${path}" "NRRD0004\ntype: float\n${header}encoding: ascii\n\n${values}")
+endfunction()
+write_nrrd("${WORK_DIR}/grad2d.nrrd" grad 32 32 1)
+write_nrrd("${WORK_DIR}/const2d.nrrd" const 32 32 1)
+write_nrrd("${WORK_DIR}/nan2d.nrrd" nan 32 32 1)
+write_nrrd("${WORK_DIR}/grad3d.nrrd" grad 16 16 8)
+file(WRITE "${WORK_DIR}/junk.nii.gz" "this is not an image\n")
+file(WRITE "${WORK_DIR}/far.tfm"
+  "#Insight Transform File V1.0\n#Transform 0\nTransform: AffineTransform_double_2_2\n"
+  "Parameters: 1 0 0 1 10000 10000\nFixedParameters: 0 0\n")
+
+function(expand out)
+  set(result "")
+  foreach(item IN LISTS ARGN)
+    string(REGEX REPLACE "^@" "${WORK_DIR}/" item "${item}")
+    list(APPEND result "${item}")
+  endforeach()
+  set(${out} "${result}" PARENT_SCOPE)
+endfunction()
+expand(arguments ${ARGS})
+expand(absent ${EXPECT_ABSENT})
+expand(preserved ${PRESERVE})
+
+set(hashes "")
+foreach(path IN LISTS preserved)
+  file(SHA256 "${path}" hash)
+  list(APPEND hashes "${hash}")
+endforeach()
+
+execute_process(COMMAND "${TOOL}" ${arguments}
+  WORKING_DIRECTORY "${WORK_DIR}"
+  RESULT_VARIABLE rc
+  OUTPUT_VARIABLE out
+  ERROR_VARIABLE err
+  TIMEOUT 120)
+
+set(failures "")
+if(NOT rc STREQUAL "${EXPECT_RC}")
+  list(APPEND failures "exit code ${rc}, expected ${EXPECT_RC}")
+endif()
+if(NOT err MATCHES "${EXPECT_STDERR}")
+  list(APPEND failures "stderr does not match '${EXPECT_STDERR}'")
+endif()
+if(err MATCHES "ITK ERROR|\\(0x[0-9a-fA-F]+\\)")
+  list(APPEND failures "stderr shows ITK's exception prefix")
+endif()
+if(ONE_LINE)
+  string(REGEX MATCHALL "\n" newlines "${err}")
+  list(LENGTH newlines lines)
+  if(NOT lines EQUAL 1 OR NOT err MATCHES "\n$")
+    list(APPEND failures "stderr is ${lines} lines, expected one")
+  endif()
+endif()
+foreach(path IN LISTS absent)
+  if(EXISTS "${path}")
+    list(APPEND failures "'${path}' was written")
+  endif()
+endforeach()
+list(LENGTH preserved count)
+if(count GREATER 0)
+  math(EXPR last "${count} - 1")
+  foreach(i RANGE ${last})
+    list(GET preserved ${i} path)
+    list(GET hashes ${i} before)
+    file(SHA256 "${path}" after)
+    if(NOT after STREQUAL before)
+      list(APPEND failures "the input '${path}' was changed")
+    endif()
+  endforeach()
+endif()
+
+if(failures)
+  string(REPLACE ";" "\n  " failures "${failures}")
+  message(FATAL_ERROR "tsallis ${arguments}\n  ${failures}\nstdout:\n${out}\nstderr:\n${err}")
+endif()
+message(STATUS "exit ${rc}: ${err}")
