@@ -164,4 +164,11 @@ if(TARGET tsallis)
     ARGS clinical --manifest @pairs.csv --out @study)
   tsallis_cli_test(report-missing-study 2 "^tsallis report: cannot read the study directory '[^']*nowhere'"
     ARGS report --out @nowhere ABSENT @nowhere)
+
+  # Figures drawn by two processes at once on one X server (as ctest -j2 under xvfb-run does).
+  add_test(NAME tsallis.figures.concurrent-processes
+    COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:tsallis> -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/concurrent-figures
+            -DROUNDS=6 -P ${CMAKE_CURRENT_SOURCE_DIR}/CheckConcurrentFigures.cmake)
+  set_tests_properties(tsallis.figures.concurrent-processes PROPERTIES
+    LABELS tool TIMEOUT 600 SKIP_REGULAR_EXPRESSION "skipped; run the tests under xvfb-run")
 endif()

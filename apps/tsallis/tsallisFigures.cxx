@@ -7,8 +7,8 @@
 #include <vtkAxis.h>
 #include <vtkChartLegend.h>
 #include <vtkChartXY.h>
+#include <vtkContextActor.h>
 #include <vtkContextScene.h>
-#include <vtkContextView.h>
 #include <vtkDoubleArray.h>
 #include <vtkErrorCode.h>
 #include <vtkImageData.h>
@@ -26,55 +26,98 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
+#include <thread>
 
 namespace tsallis
 {
 namespace
 {
-/** Open and close the X display named by DISPLAY through libX11 loaded at run time, so that a DISPLAY naming no
- * server is detected here: VTK 9.1 calls abort() when it cannot connect. */
-bool
-CanOpenXDisplay(std::string & reason)
+/** A connection to the X display named by DISPLAY, through libX11 loaded at run time (the tool does not link X
+ * itself), closed when the object goes.
+ *
+ * Two facts of X shape this. VTK 9.1 calls abort() when it cannot connect, so the connection is made here, where
+ * a failure is an exception, and handed to VTK (vtkRenderWindow::SetDisplayId), which then opens none of its own.
+ * And an X server without -noreset (Xvfb as xvfb-run starts it) resets when its last client leaves and refuses
+ * connections while it does; with several processes drawing on one server (ctest -j2 under xvfb-run), a
+ * connection can land in another process's reset. Connecting therefore retries for about a second. */
+class XConnection
 {
-  const char * display = std::getenv("DISPLAY");
-  if (display == nullptr || display[0] == '\0')
+public:
+  XConnection()
   {
-    reason = "no X display (DISPLAY is not set); VTK 9.1 renders charts only through X: run under 'xvfb-run -a'";
-    return false;
-  }
-  void * x11 = dlopen("libX11.so.6", RTLD_LAZY | RTLD_LOCAL);
-  if (x11 == nullptr)
-  {
-    return true; // cannot check; let VTK try
-  }
-  using OpenDisplay = void * (*)(const char *);
-  using CloseDisplay = int (*)(void *);
-  auto open = reinterpret_cast<OpenDisplay>(dlsym(x11, "XOpenDisplay"));
-  auto close = reinterpret_cast<CloseDisplay>(dlsym(x11, "XCloseDisplay"));
-  bool ok = true;
-  if (open != nullptr && close != nullptr)
-  {
-    void * connection = open(display);
-    if (connection == nullptr)
+    const char * display = std::getenv("DISPLAY");
+    if (display == nullptr || display[0] == '\0')
     {
-      reason = std::string("cannot connect to the X display '") + display +
-               "'; VTK 9.1 renders charts only through X: run under 'xvfb-run -a'";
-      ok = false;
+      m_Reason = "no X display (DISPLAY is not set); VTK 9.1 renders charts only through X: run under 'xvfb-run -a'";
+      return;
     }
-    else
+    m_Library = dlopen("libX11.so.6", RTLD_LAZY | RTLD_LOCAL);
+    if (m_Library == nullptr)
     {
-      close(connection);
+      m_Reason = "cannot load libX11.so.6, which VTK 9.1 needs to render charts";
+      return;
+    }
+    auto open = reinterpret_cast<void * (*)(const char *)>(dlsym(m_Library, "XOpenDisplay"));
+    m_Close = reinterpret_cast<int (*)(void *)>(dlsym(m_Library, "XCloseDisplay"));
+    if (open == nullptr || m_Close == nullptr)
+    {
+      m_Reason = "libX11.so.6 has no XOpenDisplay or XCloseDisplay";
+      return;
+    }
+    for (int attempt = 0; attempt < 10 && m_Display == nullptr; ++attempt)
+    {
+      if (attempt > 0)
+      {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+      m_Display = open(display);
+    }
+    if (m_Display == nullptr)
+    {
+      m_Reason = std::string("cannot connect to the X display '") + display +
+                 "'; VTK 9.1 renders charts only through X: run under 'xvfb-run -a'";
     }
   }
-  dlclose(x11);
-  return ok;
-}
+  ~XConnection()
+  {
+    if (m_Display != nullptr)
+    {
+      m_Close(m_Display);
+    }
+    if (m_Library != nullptr)
+    {
+      dlclose(m_Library);
+    }
+  }
+  XConnection(const XConnection &) = delete;
+  XConnection &
+  operator=(const XConnection &) = delete;
+
+  /** The Display *, or nullptr with Reason() saying why. */
+  void *
+  Get() const
+  {
+    return m_Display;
+  }
+  const std::string &
+  Reason() const
+  {
+    return m_Reason;
+  }
+
+private:
+  void * m_Library{ nullptr };
+  void * m_Display{ nullptr };
+  int (*m_Close)(void *){ nullptr };
+  std::string m_Reason;
+};
 
 const double Palette[][3] = {
   { 0.122, 0.467, 0.706 }, { 1.000, 0.498, 0.055 }, { 0.173, 0.627, 0.173 }, { 0.839, 0.153, 0.157 },
@@ -172,13 +215,12 @@ CheckSlice(const Slice2D & slice, const char * name)
 bool
 CanRenderCharts(std::string * reason)
 {
-  std::string why;
-  const bool  ok = CanOpenXDisplay(why);
+  const XConnection connection;
   if (reason != nullptr)
   {
-    *reason = why;
+    *reason = connection.Reason();
   }
-  return ok;
+  return connection.Get() != nullptr;
 }
 
 void
@@ -206,19 +248,28 @@ WriteLineChartPng(const LineChart & chart, const std::string & fileName)
       CheckFinite(s.Y[i], "a value of the series '" + s.Name + "'");
     }
   }
-  std::string reason;
-  if (!CanOpenXDisplay(reason))
+  // Declared before every VTK object, so that the connection outlives the window that uses it.
+  const XConnection connection;
+  if (connection.Get() == nullptr)
   {
-    throw FigureError("cannot draw '" + fileName + "': " + reason);
+    throw FigureError("cannot draw '" + fileName + "': " + connection.Reason());
   }
 
-  vtkNew<vtkContextView> view;
-  view->GetRenderWindow()->SetOffScreenRendering(1);
-  view->GetRenderWindow()->SetSize(chart.Width, chart.Height);
-  view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
+  // An off-screen window on our connection with the chart's scene in a context actor, and no interactor (a PNG
+  // needs no interaction; vtkContextView's X interactor would open a connection of its own).
+  vtkNew<vtkRenderWindow> window;
+  window->SetDisplayId(connection.Get());
+  window->SetOffScreenRendering(1);
+  window->SetSize(chart.Width, chart.Height);
+  vtkNew<vtkRenderer> renderer;
+  renderer->SetBackground(1.0, 1.0, 1.0);
+  window->AddRenderer(renderer);
+  vtkNew<vtkContextActor> actor;
+  actor->GetScene()->SetRenderer(renderer);
+  renderer->AddActor(actor);
 
   vtkNew<vtkChartXY> xy;
-  view->GetScene()->AddItem(xy);
+  actor->GetScene()->AddItem(xy);
   xy->SetTitle(chart.Title);
   xy->GetTitleProperties()->SetFontSize(18);
   xy->GetTitleProperties()->SetBold(true);
@@ -290,9 +341,9 @@ WriteLineChartPng(const LineChart & chart, const std::string & fileName)
     }
   }
 
-  view->GetRenderWindow()->Render();
+  window->Render();
   vtkNew<vtkWindowToImageFilter> grab;
-  grab->SetInput(view->GetRenderWindow());
+  grab->SetInput(window);
   grab->SetInputBufferTypeToRGB();
   grab->ReadFrontBufferOff();
   grab->Update();
