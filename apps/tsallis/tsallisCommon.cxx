@@ -18,6 +18,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -765,9 +766,16 @@ WriteAtomically(const std::string & outputPath, const std::function<void(const s
   {
     throw std::runtime_error("cannot write '" + outputPath + "': it is a directory");
   }
-  // Same directory (rename is atomic there), same ending (ITK chooses the format by extension).
-  const std::string temporaryName =
-    ".tsallis-tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-" + output.filename().string();
+  // Same directory (rename is atomic there), same ending (ITK chooses the format by extension). The host name
+  // keeps processes of different machines apart on a shared file system (job array tasks can share a pid).
+  char host[256] = "host";
+  if (::gethostname(host, sizeof(host)) != 0)
+  {
+    std::strcpy(host, "host");
+  }
+  host[sizeof(host) - 1] = '\0';
+  const std::string temporaryName = ".tsallis-tmp-" + std::string(host) + "-" + std::to_string(::getpid()) + "-" +
+                                    std::to_string(counter++) + "-" + output.filename().string();
   const fs::path temporary = directory / temporaryName;
   try
   {
