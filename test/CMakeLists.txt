@@ -171,4 +171,12 @@ if(TARGET tsallis)
             -DROUNDS=6 -P ${CMAKE_CURRENT_SOURCE_DIR}/CheckConcurrentFigures.cmake)
   set_tests_properties(tsallis.figures.concurrent-processes PROPERTIES
     LABELS tool TIMEOUT 600 SKIP_REGULAR_EXPRESSION "skipped; run the tests under xvfb-run")
+
+  # The README's cluster recipe on a real one-node Slurm (private munged, slurmctld and slurmd): a capture-range
+  # study as a job array with --shard slurm, merged, equals the same study in one process. Skipped (77) when not
+  # root or when Slurm is not installed.
+  add_test(NAME tsallis.slurm.job-array
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/CheckSlurmJobArray.sh $<TARGET_FILE:tsallis>
+            ${CMAKE_CURRENT_BINARY_DIR}/slurm-job-array)
+  set_tests_properties(tsallis.slurm.job-array PROPERTIES LABELS tool TIMEOUT 900 SKIP_RETURN_CODE 77)
 endif()

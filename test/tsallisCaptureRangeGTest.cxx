@@ -13,9 +13,12 @@
 #include "gtest/gtest.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <tuple>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -291,6 +294,78 @@ TEST(TsallisCaptureRange, BadArgumentsAreUsageErrors)
   EXPECT_EQ(o.fieldsOfView[1].label, "TF2");
   EXPECT_EQ(o.shardIndex, 1u);
   EXPECT_EQ(o.shardCount, 3u);
+}
+
+TEST(TsallisCaptureRange, SlurmArrayTasksCoverEveryShardOnce)
+{
+  // What Slurm sets for each task of sbatch --array=A-B:S (count = (B - A) / S + 1).
+  auto tasks = [](long a, long b, long s, bool setStep) {
+    std::vector<std::pair<unsigned int, unsigned int>> shards;
+    for (long id = a; id <= b; id += s)
+    {
+      const std::map<std::string, std::string> env{ { "SLURM_ARRAY_TASK_ID", std::to_string(id) },
+                                                    { "SLURM_ARRAY_TASK_MIN", std::to_string(a) },
+                                                    { "SLURM_ARRAY_TASK_MAX", std::to_string(b) },
+                                                    { "SLURM_ARRAY_TASK_STEP", setStep ? std::to_string(s) : "" },
+                                                    { "SLURM_ARRAY_TASK_COUNT", std::to_string((b - a) / s + 1) } };
+      shards.push_back(tsallis::SlurmArrayShard([&env](const char * name) -> const char * {
+        const auto it = env.find(name);
+        return it == env.end() || it->second.empty() ? nullptr : it->second.c_str();
+      }));
+    }
+    return shards;
+  };
+  for (const auto & [a, b, s] : std::vector<std::tuple<long, long, long>>{
+         { 0, 99, 1 }, { 1, 100, 1 }, { 3, 7, 2 }, { 10, 40, 10 }, { 5, 5, 1 } })
+  {
+    const auto shards = tasks(a, b, s, true);
+    ASSERT_EQ(shards.size(), static_cast<std::size_t>((b - a) / s + 1));
+    for (std::size_t k = 0; k < shards.size(); ++k)
+    {
+      EXPECT_EQ(shards[k].first, k) << a << "-" << b << ":" << s;
+      EXPECT_EQ(shards[k].second, shards.size());
+    }
+  }
+  // Without SLURM_ARRAY_TASK_STEP (older Slurm) the step is 1.
+  EXPECT_EQ(tasks(2, 4, 1, false).back(), std::make_pair(2u, 3u));
+
+  auto failure = [](std::map<std::string, std::string> env) {
+    try
+    {
+      tsallis::SlurmArrayShard([&env](const char * name) -> const char * {
+        const auto it = env.find(name);
+        return it == env.end() ? nullptr : it->second.c_str();
+      });
+    }
+    catch (const std::invalid_argument & e)
+    {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(failure({}).find("SLURM_ARRAY_TASK_ID is not set"), std::string::npos);
+  const std::map<std::string, std::string> list{ { "SLURM_ARRAY_TASK_ID", "5" },
+                                                 { "SLURM_ARRAY_TASK_MIN", "1" },
+                                                 { "SLURM_ARRAY_TASK_MAX", "9" },
+                                                 { "SLURM_ARRAY_TASK_STEP", "1" },
+                                                 { "SLURM_ARRAY_TASK_COUNT", "3" } }; // --array=1,5,9
+  EXPECT_NE(failure(list).find("not a regular range"), std::string::npos);
+  auto outside = list;
+  outside["SLURM_ARRAY_TASK_COUNT"] = "9";
+  outside["SLURM_ARRAY_TASK_ID"] = "12";
+  EXPECT_NE(failure(outside).find("is not a task of the array 1-9:1"), std::string::npos);
+  auto bad = outside;
+  bad["SLURM_ARRAY_TASK_ID"] = "x";
+  EXPECT_NE(failure(bad).find("SLURM_ARRAY_TASK_ID is 'x'"), std::string::npos);
+
+  // On the command line, outside a job array (the test does not run in one) --shard slurm is a usage error.
+  if (std::getenv("SLURM_ARRAY_TASK_ID") == nullptr)
+  {
+    tsallis::CaptureRangeOptions   o;
+    const std::vector<std::string> a{ "--fixed", "f.nii", "--moving", "m.nii",   "--truth",
+                                      "t.tfm",   "--out", "d",        "--shard", "slurm" };
+    EXPECT_THROW(tsallis::ParseCaptureRangeArguments(a, o), tsallis::UsageError);
+  }
 }
 
 TEST(TsallisCaptureRange, OutputsHaveThePaperLayout)

@@ -16,6 +16,7 @@ packages=(
   libgtest-dev
   elastix
   ccache
+  slurmctld slurmd slurm-client munge
 )
 missing=()
 for package in "${packages[@]}"; do

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -411,6 +412,51 @@ VerifyCaptureRangeOptions(const CaptureRangeOptions & options)
   }
 }
 
+std::pair<unsigned int, unsigned int>
+SlurmArrayShard(const std::function<const char *(const char *)> & getVariable)
+{
+  auto read = [&](const char * name, bool required, long long fallback) {
+    const char * text = getVariable(name);
+    if (text == nullptr || text[0] == '\0')
+    {
+      if (required)
+      {
+        throw std::invalid_argument(std::string("--shard slurm: ") + name +
+                                    " is not set; run it as a task of a Slurm job array (sbatch --array=...), or "
+                                    "give --shard I/N");
+      }
+      return fallback;
+    }
+    double value = 0.0;
+    if (!ParseNumber(text, value) || value != std::floor(value) || value < 0.0 || value > 4e9)
+    {
+      throw std::invalid_argument(std::string("--shard slurm: ") + name + " is '" + text +
+                                  "', not a non-negative integer");
+    }
+    return static_cast<long long>(value);
+  };
+  const long long id = read("SLURM_ARRAY_TASK_ID", true, 0);
+  const long long count = read("SLURM_ARRAY_TASK_COUNT", true, 0);
+  const long long minimum = read("SLURM_ARRAY_TASK_MIN", true, 0);
+  const long long maximum = read("SLURM_ARRAY_TASK_MAX", true, 0);
+  const long long step = read("SLURM_ARRAY_TASK_STEP", false, 1);
+  if (count < 1 || step < 1 || maximum < minimum || (maximum - minimum) % step != 0 ||
+      (maximum - minimum) / step + 1 != count)
+  {
+    throw std::invalid_argument("--shard slurm: the job array (tasks " + std::to_string(minimum) + " to " +
+                                std::to_string(maximum) + ", step " + std::to_string(step) + ", " +
+                                std::to_string(count) +
+                                " tasks) is not a regular range A-B[:S]; submit one, or give --shard I/N");
+  }
+  if (id < minimum || id > maximum || (id - minimum) % step != 0)
+  {
+    throw std::invalid_argument("--shard slurm: SLURM_ARRAY_TASK_ID " + std::to_string(id) +
+                                " is not a task of the array " + std::to_string(minimum) + "-" +
+                                std::to_string(maximum) + ":" + std::to_string(step));
+  }
+  return { static_cast<unsigned int>((id - minimum) / step), static_cast<unsigned int>(count) };
+}
+
 bool
 ParseCaptureRangeArguments(const std::vector<std::string> & arguments, CaptureRangeOptions & options,
                            std::ostream * helpStream)
@@ -445,7 +491,10 @@ ParseCaptureRangeArguments(const std::vector<std::string> & arguments, CaptureRa
   parser.AddOption("fixed-fwhm", "MM", "fixed image resolution (FWHM mm, or mr|ct|pet); with --moving-fwhm");
   parser.AddOption("moving-fwhm", "MM", "moving image resolution (FWHM mm, or mr|ct|pet: 1, 1, 8.5 mm)");
   parser.AddOption("jobs", "N", "registrations in parallel (each single-threaded when N > 1)", "1");
-  parser.AddOption("shard", "I/N", "run only the rows whose index % N == I (writes capture_shard_I.csv)");
+  parser.AddOption("shard",
+                   "I/N",
+                   "run only the rows whose index % N == I (writes capture_shard_I.csv); 'slurm': I and N of this "
+                   "Slurm job array task");
   parser.AddFlag("merge", "run nothing: write the table from every capture*.csv in DIR");
   parser.AddFlag("quiet", "no progress output");
   if (!parser.Parse(arguments, helpStream))
@@ -495,7 +544,12 @@ ParseCaptureRangeArguments(const std::vector<std::string> & arguments, CaptureRa
       options.registration.movingFWHM = fwhm("moving-fwhm");
     }
     options.jobs = static_cast<unsigned int>(parser.GetInt("jobs", 1, 1024));
-    if (parser.IsSet("shard"))
+    if (parser.IsSet("shard") && parser.GetString("shard") == "slurm")
+    {
+      std::tie(options.shardIndex, options.shardCount) =
+        SlurmArrayShard([](const char * name) { return std::getenv(name); });
+    }
+    else if (parser.IsSet("shard"))
     {
       const auto parts = Split(parser.GetString("shard"), '/');
       double     i = -1.0;

@@ -55,6 +55,7 @@
 #include "itkTransform.h"
 
 #include <array>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -103,6 +104,14 @@ struct CaptureRangeOptions
 /** Throws std::invalid_argument with a one-line message (starts >= 1, levels > 0, measure names, ...). */
 void
 VerifyCaptureRangeOptions(const CaptureRangeOptions & options);
+
+/** The shard (index, count) of a Slurm job array task, from the variables Slurm sets for it: index
+ * (SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN) / SLURM_ARRAY_TASK_STEP of SLURM_ARRAY_TASK_COUNT, so that any
+ * regular array (--array=0-99, 1-100, 3-7:2, with or without a %limit) covers every row exactly once. getVariable
+ * returns a variable's value or nullptr (std::getenv in the tool). Throws std::invalid_argument naming the variable
+ * outside a job array, and for an array that is not a regular range A-B[:S] (a list such as 1,5,9). */
+std::pair<unsigned int, unsigned int>
+SlurmArrayShard(const std::function<const char *(const char *)> & getVariable);
 
 /** Parse the arguments of 'tsallis capture-range' (after the command name). Returns false when --help was
  * printed to helpStream. Throws UsageError. Does not read any file. */
