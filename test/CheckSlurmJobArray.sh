@@ -9,7 +9,7 @@
 # Exits 77 (skipped) when not root or when Slurm or MUNGE is not installed (apt install slurmctld slurmd
 # slurm-client munge). Stops only the daemons it started, by their pid files.
 set -u
-tool=$1
+tool=$(realpath "$1") # the tasks run in WORK_DIR
 work=$2
 
 skip() {
@@ -125,7 +125,7 @@ grep -q "^tsallis capture-range: --shard slurm: SLURM_ARRAY_TASK_ID is not set" 
 [ ! -e "$D/outside" ] || fail "--shard slurm outside a job array created '$D/outside'"
 
 # The array, submitted as the README does: tasks 3, 5 and 7 (so the shard index is not the task id), then the
-# merge as a job that depends on the whole array.
+# merge as a job that depends on the whole array (and is cancelled, ending the wait, if a task fails).
 {
   echo "#!/bin/bash"
   printf 'exec '
@@ -136,12 +136,13 @@ job=$(sbatch --parsable --array=3-7:2 --job-name=tsallis-test --chdir="$D" --out
   2> "$D/sbatch.txt") || fail "sbatch failed: $(cat "$D/sbatch.txt")"
 merge=$(printf '%q ' "$tool" "${study[@]}" --out "$D/array" --merge)
 # In the background, so that a TERM (a CTest timeout) interrupts the wait and the EXIT trap stops the daemons.
-timeout 600 sbatch --wait --dependency="afterok:$job" --job-name=tsallis-merge --chdir="$D" \
+timeout 600 sbatch --wait --dependency="afterok:$job" --kill-on-invalid-dep=yes --job-name=tsallis-merge --chdir="$D" \
   --output="$D/merge.out" --wrap "$merge" > "$D/sbatch.txt" 2>&1 &
 wait $!
 rc=$?
 [ "$rc" -eq 0 ] || fail "the merge job exited $rc: $(cat "$D/sbatch.txt" "$D/merge.out" "$D"/task_*.out 2> /dev/null)"
-[ -f "$D/array/capture_table.md" ] || fail "the merge job wrote no capture_table.md"
+[ -f "$D/array/capture_table.md" ] ||
+  fail "no capture_table.md: the merge job did not run (a failed task cancels it); task output: $(cat "$D"/task_*.out 2> /dev/null)"
 
 # 4. The same study in one process.
 "$tool" "${study[@]}" --out "$D/single" --quiet > /dev/null || fail "the single-process study failed"
