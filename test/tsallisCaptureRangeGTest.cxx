@@ -298,8 +298,15 @@ TEST(TsallisCaptureRange, BadArgumentsAreUsageErrors)
 
 TEST(TsallisCaptureRange, SlurmArrayTasksCoverEveryShardOnce)
 {
+  // A fake environment: unset and empty variables read as nullptr, as std::getenv gives for unset ones.
+  auto lookup = [](const std::map<std::string, std::string> & env) {
+    return [&env](const char * name) -> const char * {
+      const auto it = env.find(name);
+      return it == env.end() || it->second.empty() ? nullptr : it->second.c_str();
+    };
+  };
   // What Slurm sets for each task of sbatch --array=A-B:S (count = (B - A) / S + 1).
-  auto tasks = [](long a, long b, long s, bool setStep) {
+  auto tasks = [&lookup](long a, long b, long s, bool setStep) {
     std::vector<std::pair<unsigned int, unsigned int>> shards;
     for (long id = a; id <= b; id += s)
     {
@@ -308,10 +315,7 @@ TEST(TsallisCaptureRange, SlurmArrayTasksCoverEveryShardOnce)
                                                     { "SLURM_ARRAY_TASK_MAX", std::to_string(b) },
                                                     { "SLURM_ARRAY_TASK_STEP", setStep ? std::to_string(s) : "" },
                                                     { "SLURM_ARRAY_TASK_COUNT", std::to_string((b - a) / s + 1) } };
-      shards.push_back(tsallis::SlurmArrayShard([&env](const char * name) -> const char * {
-        const auto it = env.find(name);
-        return it == env.end() || it->second.empty() ? nullptr : it->second.c_str();
-      }));
+      shards.push_back(tsallis::SlurmArrayShard(lookup(env)));
     }
     return shards;
   };
@@ -329,13 +333,10 @@ TEST(TsallisCaptureRange, SlurmArrayTasksCoverEveryShardOnce)
   // Without SLURM_ARRAY_TASK_STEP (older Slurm) the step is 1.
   EXPECT_EQ(tasks(2, 4, 1, false).back(), std::make_pair(2u, 3u));
 
-  auto failure = [](std::map<std::string, std::string> env) {
+  auto failure = [&lookup](const std::map<std::string, std::string> & env) {
     try
     {
-      tsallis::SlurmArrayShard([&env](const char * name) -> const char * {
-        const auto it = env.find(name);
-        return it == env.end() ? nullptr : it->second.c_str();
-      });
+      tsallis::SlurmArrayShard(lookup(env));
     }
     catch (const std::invalid_argument & e)
     {
