@@ -12,7 +12,9 @@
 
 #include "gtest/gtest.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -163,6 +165,39 @@ std::size_t
 Count(const std::string & text, char c)
 {
   return static_cast<std::size_t>(std::count(text.begin(), text.end(), c));
+}
+
+/** The lines of a Markdown text that belong to a table (start with '|'). */
+std::vector<std::string>
+TableLines(const std::string & markdown)
+{
+  std::vector<std::string> lines;
+  std::istringstream       in(markdown);
+  for (std::string line; std::getline(in, line);)
+  {
+    if (!line.empty() && line[0] == '|')
+    {
+      lines.push_back(line);
+    }
+  }
+  return lines;
+}
+
+/** The cells of a Markdown table line, without the empty text before the first '|'. */
+std::vector<std::string>
+Cells(const std::string & line)
+{
+  std::vector<std::string> cells;
+  std::stringstream        in(line);
+  for (std::string cell; std::getline(in, cell, '|');)
+  {
+    cells.push_back(cell);
+  }
+  if (!cells.empty())
+  {
+    cells.erase(cells.begin());
+  }
+  return cells;
 }
 
 /** The main small study, run once. */
@@ -391,18 +426,20 @@ TEST(TsallisCaptureRange, OutputsHaveThePaperLayout)
     EXPECT_EQ(run.rows[i].finalParameters.size(), 6u);
     EXPECT_EQ(run.rows[i].success, run.rows[i].errorMean < 2.0);
   }
-  // Markdown: a header, a separator and one row per measure, each with 1 + levels x FOV cells.
-  std::vector<std::string> tableLines;
-  std::istringstream       in(run.table);
-  for (std::string line; std::getline(in, line);)
-  {
-    if (!line.empty() && line[0] == '|')
-    {
-      tableLines.push_back(line);
-    }
-  }
+  // Markdown: two tables (successes, then accuracy), each a header, a separator and one row per measure, each
+  // with 1 + levels x FOV cells, the same header in both.
+  const auto accuracy = run.table.find("\n## Accuracy of the successful registrations\n");
+  ASSERT_NE(accuracy, std::string::npos);
+  const auto tableLines = TableLines(run.table.substr(0, accuracy));
+  const auto accuracyLines = TableLines(run.table.substr(accuracy));
   ASSERT_EQ(tableLines.size(), 2u + 4u);
+  ASSERT_EQ(accuracyLines.size(), 2u + 4u);
+  EXPECT_EQ(accuracyLines[0], tableLines[0]);
   for (const auto & line : tableLines)
+  {
+    EXPECT_EQ(Count(line, '|'), 1u + 1u + 2u) << line;
+  }
+  for (const auto & line : accuracyLines)
   {
     EXPECT_EQ(Count(line, '|'), 1u + 1u + 2u) << line;
   }
@@ -415,15 +452,77 @@ TEST(TsallisCaptureRange, OutputsHaveThePaperLayout)
   {
     nmiTF2 += (r.measure == "nmi" && r.fov == "TF2" && r.success) ? 1 : 0;
   }
-  std::vector<std::string> cells;
-  std::stringstream        cellStream(tableLines[4]);
-  for (std::string cell; std::getline(cellStream, cell, '|');)
+  const auto cells = Cells(tableLines[4]);
+  ASSERT_EQ(cells.size(), 3u);
+  EXPECT_EQ(cells[0], " NMI ");
+  EXPECT_EQ(cells[2], " " + std::to_string(nmiTF2) + " ");
+}
+
+TEST(TsallisCaptureRange, AccuracyTableGivesTheMedianErrorOfTheSuccessfulRows)
+{
+  // The rows of the small study, with errors and outcomes set by hand: 3 starts per cell.
+  const auto &                                                      run = GetMainRun();
+  auto                                                              rows = run.rows;
+  const std::map<std::string, std::vector<std::pair<double, bool>>> set{
+    { "mi/TF1", { { 0.5, true }, { 1.5, true }, { 1.0, true } } },     // median of 3: 1.00
+    { "mi/TF2", { { 0.2, true }, { 9.0, false }, { 0.6, true } } },    // the failure is left out: 0.40
+    { "nmi/TF1", { { 7.0, false }, { 8.0, false }, { 9.0, false } } }, // none succeeded: -
+    { "nmi/TF2", { { 0.35, true }, { 0.25, true }, { 0.0, false } } }, // the third row is removed below: 0.30
+  };
+  std::vector<tsallis::CaptureRangeRow> kept;
+  for (auto r : rows)
   {
-    cells.push_back(cell);
+    const auto it = set.find(r.measure + "/" + r.fov);
+    if (it != set.end())
+    {
+      ASSERT_LT(r.start, 3u);
+      if (r.measure == "nmi" && r.fov == "TF2" && r.start == 2)
+      {
+        continue;
+      }
+      r.errorMean = it->second[r.start].first;
+      r.success = it->second[r.start].second;
+    }
+    kept.push_back(r);
   }
-  ASSERT_GE(cells.size(), 4u);
-  EXPECT_EQ(cells[1], " NMI ");
-  EXPECT_EQ(cells[3], " " + std::to_string(nmiTF2) + " ");
+  const auto text = tsallis::FormatCaptureRangeTable(SmallOptions(run.dir), kept, 2.0, "t");
+  const auto accuracy = text.find("\n## Accuracy of the successful registrations\n");
+  ASSERT_NE(accuracy, std::string::npos);
+  const auto counts = TableLines(text.substr(0, accuracy));
+  const auto medians = TableLines(text.substr(accuracy));
+  ASSERT_EQ(counts.size(), 6u);
+  ASSERT_EQ(medians.size(), 6u);
+  EXPECT_EQ(Cells(counts[2]), (std::vector<std::string>{ " MI ", " 3 ", " 2 " }));
+  EXPECT_EQ(Cells(medians[2]), (std::vector<std::string>{ " MI ", " 1.00 ", " 0.40 " }));
+  EXPECT_EQ(Cells(counts[4]), (std::vector<std::string>{ " NMI ", " 0 ", " 2 (2 run) " }));
+  EXPECT_EQ(Cells(medians[4]), (std::vector<std::string>{ " NMI ", " - ", " 0.30 " }));
+
+  // On the study's own rows the cell is the median computed here, independently, to two decimals.
+  std::vector<double> nmitTF1;
+  for (const auto & r : run.rows)
+  {
+    if (r.measure == "nmit:1.0" && r.fov == "TF1" && r.success)
+    {
+      nmitTF1.push_back(r.errorMean);
+    }
+  }
+  const auto own = TableLines(run.table.substr(run.table.find("\n## Accuracy")));
+  ASSERT_EQ(own.size(), 6u);
+  const auto ownCells = Cells(own[5]);
+  ASSERT_EQ(ownCells.size(), 3u);
+  if (nmitTF1.empty())
+  {
+    EXPECT_EQ(ownCells[1], " - ");
+  }
+  else
+  {
+    std::sort(nmitTF1.begin(), nmitTF1.end());
+    const std::size_t n = nmitTF1.size();
+    const double      median = n % 2 == 1 ? nmitTF1[n / 2] : 0.5 * (nmitTF1[n / 2 - 1] + nmitTF1[n / 2]);
+    char              expected[32];
+    std::snprintf(expected, sizeof(expected), " %.2f ", median);
+    EXPECT_EQ(ownCells[1], expected);
+  }
 }
 
 TEST(TsallisCaptureRange, QEqualOneRowsEqualShannonRowsBitForBit)

@@ -20,6 +20,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -464,7 +465,8 @@ ParseCaptureRangeArguments(const std::vector<std::string> & arguments, CaptureRa
   ArgumentParser parser("tsallis capture-range",
                         "Experiment 2 of Amaral-Silva et al. (tables 1 and 2): register the moving image to the fixed "
                         "one from random starts about the truth, for several measures, in-plane fields of view and "
-                        "misalignment sizes, and count the successes. Resumable; --shard splits it over a job array.");
+                        "misalignment sizes, and count the successes (with the median error of the successful ones). "
+                        "Resumable; --shard splits it over a job array.");
   parser.AddOption("fixed", "FILE", "fixed (reference) image, e.g. the MR", "", true);
   parser.AddOption("moving", "FILE", "moving image, e.g. the CT or the PET", "", true);
   parser.AddOption("truth", "FILE", "ITK transform file of the truth (fixed -> moving), e.g. ct_truth.tfm", "", true);
@@ -848,10 +850,15 @@ FormatCaptureRangeTable(const CaptureRangeOptions & options, const std::vector<C
   const std::size_t nl = options.levels.size();
   const std::size_t nf = options.fieldsOfView.size();
   const std::size_t nm = options.measures.size();
-  // counts[m][l][f] = {successes, finished}
-  std::vector<std::vector<std::vector<std::pair<unsigned, unsigned>>>> counts(
-    nm, std::vector<std::vector<std::pair<unsigned, unsigned>>>(nl, std::vector<std::pair<unsigned, unsigned>>(nf)));
-  const auto plan = PlanRows(options);
+  struct Cell
+  {
+    unsigned int        successes{ 0 };
+    unsigned int        finished{ 0 };
+    std::vector<double> successErrors; // mean corner errors of the successful rows
+  };
+  // cells[m][l][f]
+  std::vector<std::vector<std::vector<Cell>>> cells(nm, std::vector<std::vector<Cell>>(nl, std::vector<Cell>(nf)));
+  const auto                                  plan = PlanRows(options);
   for (const auto & row : rows)
   {
     if (row.index >= plan.size())
@@ -859,9 +866,13 @@ FormatCaptureRangeTable(const CaptureRangeOptions & options, const std::vector<C
       continue;
     }
     const auto & p = plan[row.index];
-    auto &       c = counts[p.measure][p.level][p.fov];
-    c.first += row.success ? 1 : 0;
-    c.second += 1;
+    auto &       c = cells[p.measure][p.level][p.fov];
+    c.finished += 1;
+    if (row.success)
+    {
+      c.successes += 1;
+      c.successErrors.push_back(row.errorMean);
+    }
   }
   std::ostringstream os;
   os << "# " << title << "\n\n";
@@ -881,47 +892,71 @@ FormatCaptureRangeTable(const CaptureRangeOptions & options, const std::vector<C
   os << " Registration pyramid " << JoinNumbers(options.registration.levels, "/") << " mm, final step "
      << Number(options.registration.levels.back()) << "/" << Number(options.registration.finalStepDivisor)
      << " mm. Correlation is normalised cross correlation (ncc).\n\n";
-  os << "| Measure |";
-  for (std::size_t l = 0; l < nl; ++l)
-  {
-    for (std::size_t f = 0; f < nf; ++f)
-    {
-      os << ' ' << Number(options.levels[l]) << "mm " << Number(options.levels[l]) << "° "
-         << options.fieldsOfView[f].label << " |";
-    }
-  }
-  os << "\n|---|";
-  for (std::size_t i = 0; i < nl * nf; ++i)
-  {
-    os << "---:|";
-  }
-  os << '\n';
-  bool incomplete = false;
-  for (std::size_t m = 0; m < nm; ++m)
-  {
-    os << "| " << CaptureMeasureLabel(options.measures[m]) << " |";
+  // One table: a header, then a row per measure with a cell per level and field of view.
+  auto table = [&](const std::function<std::string(const Cell &)> & cellText) {
+    os << "| Measure |";
     for (std::size_t l = 0; l < nl; ++l)
     {
       for (std::size_t f = 0; f < nf; ++f)
       {
-        const auto & c = counts[m][l][f];
-        if (c.second == options.starts)
-        {
-          os << ' ' << c.first << " |";
-        }
-        else
-        {
-          incomplete = true;
-          os << ' ' << c.first << " (" << c.second << " run) |";
-        }
+        os << ' ' << Number(options.levels[l]) << "mm " << Number(options.levels[l]) << "° "
+           << options.fieldsOfView[f].label << " |";
       }
     }
+    os << "\n|---|";
+    for (std::size_t i = 0; i < nl * nf; ++i)
+    {
+      os << "---:|";
+    }
     os << '\n';
-  }
+    for (std::size_t m = 0; m < nm; ++m)
+    {
+      os << "| " << CaptureMeasureLabel(options.measures[m]) << " |";
+      for (std::size_t l = 0; l < nl; ++l)
+      {
+        for (std::size_t f = 0; f < nf; ++f)
+        {
+          os << ' ' << cellText(cells[m][l][f]) << " |";
+        }
+      }
+      os << '\n';
+    }
+  };
+  bool incomplete = false;
+  table([&](const Cell & c) {
+    if (c.finished == options.starts)
+    {
+      return std::to_string(c.successes);
+    }
+    incomplete = true;
+    return std::to_string(c.successes) + " (" + std::to_string(c.finished) + " run)";
+  });
   if (incomplete)
   {
     os << "\nCells marked '(k run)' are incomplete: only k of the " << options.starts << " starts have finished.\n";
   }
+  os << "\n## Accuracy of the successful registrations\n\n"
+        "Median of the mean corner error (mm) over the successful registrations of each cell ('-' where none "
+        "succeeded). A count above says whether a measure captured the truth; this says how close its optimum lies "
+        "to it, which the success threshold hides.\n\n";
+  table([](const Cell & c) {
+    if (c.successErrors.empty())
+    {
+      return std::string("-");
+    }
+    auto       e = c.successErrors;
+    const auto n = e.size();
+    const auto middle = e.begin() + static_cast<std::ptrdiff_t>(n / 2);
+    std::nth_element(e.begin(), middle, e.end());
+    double median = *middle;
+    if (n % 2 == 0)
+    {
+      median = 0.5 * (median + *std::max_element(e.begin(), middle));
+    }
+    std::ostringstream text;
+    text << std::fixed << std::setprecision(2) << median;
+    return text.str();
+  });
   return os.str();
 }
 

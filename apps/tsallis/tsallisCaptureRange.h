@@ -42,7 +42,8 @@
  *    registration, appended and flushed as soon as it ends. Rows already in
  *    any capture*.csv of DIR are not run again (resume).
  *  - capture_table.md: successes per measure (rows) and level x field of view
- *    (columns), from all capture*.csv in DIR (the merge of the shards).
+ *    (columns), then the median corner error of the successful registrations
+ *    of each cell, from all capture*.csv in DIR (the merge of the shards).
  *  Rows are numbered level-major, then start, field of view, measure; a shard
  *  I/N runs the rows whose index % N == I.
  *=========================================================================*/
@@ -185,7 +186,9 @@ ParseCaptureRangeRow(const std::string & line, CaptureRangeRow & row);
 std::vector<CaptureRangeRow>
 ReadCaptureRangeRows(const std::string & directory);
 
-/** The Markdown table (tables 1 and 2 of the paper) from the rows found. Contains no timings. */
+/** The Markdown tables from the rows found: the successes per cell (tables 1 and 2 of the paper), then the median
+ * of the mean corner error over each cell's successful rows ("-" when none succeeded), with two decimals. A cell
+ * whose starts have not all finished shows "k (n run)" in the first table. Contains no timings. */
 std::string
 FormatCaptureRangeTable(const CaptureRangeOptions & options, const std::vector<CaptureRangeRow> & rows,
                         double successMm, const std::string & title);
