@@ -12,6 +12,7 @@
 #include "itkMacro.h"
 #include "itksys/SystemTools.hxx"
 
+#include <filesystem>
 #include <functional>
 #include <iomanip>
 #include <iostream>
@@ -94,12 +95,6 @@ ParseArguments(int argc, char * argv[], Arguments & args)
 }
 
 std::string
-JoinPath(const std::string & directory, const std::string & name)
-{
-  return directory + (directory.back() == '/' ? "" : "/") + name;
-}
-
-std::string
 ToText(const std::function<void(std::ostream &)> & write)
 {
   std::ostringstream os;
@@ -119,10 +114,10 @@ Run(const Arguments & args)
 
   const tsallis::OverlapStudyTable table = tsallis::RunOverlapStudy(args.Settings);
   const auto                       peaks = tsallis::FindOverlapStudyPeaks(table);
-  const std::string                csv = JoinPath(dir, "overlap.csv");
+  const std::string                csv = (std::filesystem::path(dir) / "overlap.csv").string();
   // Atomic writes: an interrupted run never leaves a truncated table.
   tsallis::WriteTextFile(csv, ToText([&](std::ostream & os) { tsallis::WriteOverlapStudyCsv(table, os); }));
-  tsallis::WriteTextFile(JoinPath(dir, "overlap_peaks.csv"),
+  tsallis::WriteTextFile((std::filesystem::path(dir) / "overlap_peaks.csv").string(),
                          ToText([&](std::ostream & os) { tsallis::WriteOverlapStudyPeaksCsv(peaks, os); }));
 
   std::cout << "tsallis overlap: " << table.Rows.size() << " rows (" << table.Settings.FieldsOfView.size() << " FOV x "
@@ -159,7 +154,7 @@ Run(const Arguments & args)
   const auto charts = tsallis::MakeOverlapStudyCharts(table);
   for (const auto & named : charts)
   {
-    tsallis::WriteLineChartPng(named.Chart, JoinPath(dir, named.FileName));
+    tsallis::WriteLineChartPng(named.Chart, (std::filesystem::path(dir) / named.FileName).string());
   }
   std::cout << "tsallis overlap: " << charts.size() << " figures in " << dir << '\n';
   return 0;
