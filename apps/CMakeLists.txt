@@ -30,6 +30,7 @@ add_library(TsallisTool STATIC
   tsallis/tsallisClinical.cxx
   tsallis/tsallisReport.cxx
   tsallis/tsallisCaptureRange.cxx
+  tsallis/tsallisText.cxx
   )
 target_include_directories(TsallisTool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tsallis)
 target_link_libraries(TsallisTool PUBLIC TsallisRegistration ${ITK_LIBRARIES})

@@ -5,6 +5,7 @@
 #include "tsallisCommon.h"
 #include "tsallisPhantom.h"
 #include "tsallisRire.h"
+#include "tsallisText.h"
 
 #include "itkEuler3DTransform.h"
 #include "itkIdentityTransform.h"
@@ -371,6 +372,39 @@ TEST(TsallisToolJson, NumbersStringsAndStructure)
   EXPECT_EQ(std::strtod(tsallis::Json::FormatNumber(std::acos(-1.0)).c_str(), nullptr), std::acos(-1.0));
   j.Set("n", 43); // replaces, keeps the order
   EXPECT_NE(j.Dump(2).find("  \"n\": 43,\n"), std::string::npos) << j.Dump(2);
+}
+
+// ------------------------------------------------------------------------------------------------ text and CSV
+
+TEST(TsallisToolText, TrimAndSplitKeepEmptyParts)
+{
+  EXPECT_EQ(tsallis::Trim(" \t a b \r\n"), "a b");
+  EXPECT_EQ(tsallis::Trim(" \t\r\n"), "");
+  EXPECT_EQ(tsallis::Split("a,,b", ','), (std::vector<std::string>{ "a", "", "b" }));
+  EXPECT_EQ(tsallis::Split("", ','), (std::vector<std::string>{ "" }));
+  EXPECT_EQ(tsallis::Split(",", ','), (std::vector<std::string>{ "", "" }));
+  EXPECT_EQ(tsallis::Split("3/4", '/'), (std::vector<std::string>{ "3", "4" }));
+}
+
+TEST(TsallisToolText, CsvQuotingRoundTrip)
+{
+  using V = std::vector<std::string>;
+  EXPECT_EQ(tsallis::SplitCsvLine("a,\"b,c\",\"say \"\"hi\"\"\",,x\r"), (V{ "a", "b,c", "say \"hi\"", "", "x" }));
+  EXPECT_EQ(tsallis::SplitCsvLine(""), (V{ "" }));
+  EXPECT_EQ(tsallis::CsvField("plain"), "plain");
+  EXPECT_EQ(tsallis::CsvField("a,b"), "\"a,b\"");
+  EXPECT_EQ(tsallis::CsvField("5\" disk"), "\"5\"\" disk\"");
+  EXPECT_EQ(tsallis::CsvField("two\nlines"), "\"two lines\"");
+  // Every field without a newline comes back unchanged from a row of CsvField()s.
+  const V     fields{ "", "x", ",", "\"", "\"\"", "a,\"b\",c", "tab\there", "cr\r", " padded " };
+  std::string row = "first";
+  for (const auto & f : fields)
+  {
+    row += "," + tsallis::CsvField(f);
+  }
+  V expected{ "first" };
+  expected.insert(expected.end(), fields.begin(), fields.end());
+  EXPECT_EQ(tsallis::SplitCsvLine(row), expected) << row;
 }
 
 // ------------------------------------------------------------------------------------------------ transforms

@@ -5,6 +5,7 @@
 
 #include "tsallisCommon.h"
 #include "tsallisRire.h"
+#include "tsallisText.h"
 
 #include "itkEuler3DTransform.h"
 #include "itkImageRegionConstIterator.h"
@@ -41,39 +42,6 @@ namespace
 using MatrixOffsetType = itk::MatrixOffsetTransformBase<double, 3, 3>;
 using EulerType = itk::Euler3DTransform<double>;
 constexpr double pi = 3.14159265358979323846;
-
-std::vector<std::string>
-Split(const std::string & text, char separator)
-{
-  std::vector<std::string> parts;
-  std::string              current;
-  for (char c : text)
-  {
-    if (c == separator)
-    {
-      parts.push_back(current);
-      current.clear();
-    }
-    else
-    {
-      current += c;
-    }
-  }
-  parts.push_back(current);
-  return parts;
-}
-
-std::string
-Trim(const std::string & text)
-{
-  const auto b = text.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos)
-  {
-    return "";
-  }
-  const auto e = text.find_last_not_of(" \t\r\n");
-  return text.substr(b, e - b + 1);
-}
 
 bool
 ParseNumber(const std::string & text, double & value)

@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "tsallisClinical.h"
+#include "tsallisText.h"
 
 #include "itkEuler3DTransform.h"
 #include "itkHillClimbingOptimizerv4.h"
@@ -44,81 +45,6 @@ namespace fs = std::filesystem;
 
 namespace
 {
-std::string
-Trim(const std::string & s)
-{
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos)
-  {
-    return std::string();
-  }
-  const auto e = s.find_last_not_of(" \t\r\n");
-  return s.substr(b, e - b + 1);
-}
-
-/** Split one CSV line (double quotes, "" inside quotes). */
-std::vector<std::string>
-SplitCsvLine(const std::string & line)
-{
-  std::vector<std::string> fields;
-  std::string              field;
-  bool                     quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i)
-  {
-    const char c = line[i];
-    if (quoted)
-    {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
-      {
-        field += '"';
-        ++i;
-      }
-      else if (c == '"')
-      {
-        quoted = false;
-      }
-      else
-      {
-        field += c;
-      }
-    }
-    else if (c == '"')
-    {
-      quoted = true;
-    }
-    else if (c == ',')
-    {
-      fields.push_back(field);
-      field.clear();
-    }
-    else
-    {
-      field += c;
-    }
-  }
-  fields.push_back(field);
-  return fields;
-}
-
-std::string
-CsvField(const std::string & s)
-{
-  if (s.find_first_of(",\"\n") == std::string::npos)
-  {
-    return s;
-  }
-  std::string out = "\"";
-  for (char c : s)
-  {
-    out += (c == '\n') ? ' ' : c;
-    if (c == '"')
-    {
-      out += '"';
-    }
-  }
-  return out + "\"";
-}
-
 std::string
 Number(double v, int precision = 4)
 {

@@ -18,6 +18,7 @@
 #include "tsallisReport.h"
 
 #include "tsallisCommon.h"
+#include "tsallisText.h"
 
 #include <algorithm>
 #include <ctime>
@@ -32,38 +33,6 @@ namespace fs = std::filesystem;
 
 namespace
 {
-std::vector<std::string>
-SplitCsv(const std::string & line)
-{
-  std::vector<std::string> fields;
-  std::string              field;
-  bool                     quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i)
-  {
-    const char c = line[i];
-    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"')
-    {
-      field += '"';
-      ++i;
-    }
-    else if (c == '"')
-    {
-      quoted = !quoted;
-    }
-    else if (c == ',' && !quoted)
-    {
-      fields.push_back(field);
-      field.clear();
-    }
-    else if (c != '\r')
-    {
-      field += c;
-    }
-  }
-  fields.push_back(field);
-  return fields;
-}
-
 std::string
 Cell(std::string s)
 {
@@ -159,7 +128,7 @@ CsvToMarkdownTable(const std::string & csv, std::size_t maxRows)
     {
       continue;
     }
-    auto fields = SplitCsv(line);
+    auto fields = SplitCsvLine(line);
     if (columns == 0)
     {
       columns = fields.size();

@@ -2,6 +2,7 @@
  *  RIRE transformation files and corner errors. See tsallisRire.h.
  *=========================================================================*/
 #include "tsallisRire.h"
+#include "tsallisText.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -40,18 +41,6 @@ Today()
   localtime_r(&now, &tm);
   std::strftime(buffer, sizeof(buffer), "%Y-%m-%d", &tm);
   return buffer;
-}
-
-std::string
-Trim(const std::string & s)
-{
-  const auto begin = s.find_first_not_of(" \t\r\n");
-  if (begin == std::string::npos)
-  {
-    return "";
-  }
-  const auto end = s.find_last_not_of(" \t\r\n");
-  return s.substr(begin, end - begin + 1);
 }
 } // namespace
 

@@ -1,0 +1,36 @@
+/*=========================================================================
+ *  Small text helpers shared by the subcommands of the tsallis tool:
+ *  trimming, splitting and CSV fields (RFC 4180 quoting). No ITK, no VTK.
+ *=========================================================================*/
+#ifndef tsallisText_h
+#define tsallisText_h
+
+#include <string>
+#include <vector>
+
+namespace tsallis
+{
+
+/** The text without leading and trailing spaces, tabs, carriage returns and newlines. */
+std::string
+Trim(const std::string & text);
+
+/** The parts of text between separators, empty parts kept: Split("a,,b", ',') is {"a", "", "b"} and Split("", ',')
+ * is {""}. */
+std::vector<std::string>
+Split(const std::string & text, char separator);
+
+/** The fields of one CSV line. A field may be quoted with double quotes; inside quotes a comma is text and "" is
+ * one quote. A carriage return outside quotes is dropped, so lines written on Windows read the same. */
+std::vector<std::string>
+SplitCsvLine(const std::string & line);
+
+/** text as one CSV field: unchanged unless it holds a comma, a quote or a newline; then quoted, with quotes doubled
+ * and newlines replaced by spaces (a CSV row stays one line). SplitCsvLine(CsvField(t)) gives t back for every t
+ * without a newline. */
+std::string
+CsvField(const std::string & text);
+
+} // namespace tsallis
+
+#endif
