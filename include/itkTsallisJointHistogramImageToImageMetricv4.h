@@ -296,10 +296,13 @@ private:
   VisitSamplesFast(const Geometry & geometry, ThreadIdType workUnit, ThreadIdType numberOfWorkUnits, bool needGradient,
                    TVisitor & visitor) const;
 
+  /** The fast path's sample loop. Without VMoments it counts each sample in the bin pair
+   * (int((f - fixedOrigin) * fixedScale), int((m - movingOrigin) * movingScale)), each clamped to [0, bins - 1];
+   * with VMoments it adds (f - fixedOrigin, m - movingOrigin) to *moments and ignores the scales and counts. */
   template <bool VMoments>
   void
   AccumulateNearestBinFast(const Geometry & geometry, ThreadIdType workUnit, ThreadIdType numberOfWorkUnits,
-                           double fixedMinimum, double fixedScale, double movingMinimum, double movingScale,
+                           double fixedOrigin, double fixedScale, double movingOrigin, double movingScale,
                            std::uint64_t * counts, SampleMoments * moments, SizeValueType & validPoints) const;
 
   template <typename TVisitor>

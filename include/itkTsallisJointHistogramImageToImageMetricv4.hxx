@@ -661,12 +661,12 @@ itkTsallisMetricClass::VisitSamplesFast(const Geometry & g, ThreadIdType workUni
 itkTsallisMetricTemplate template <bool VMoments>
 void
 itkTsallisMetricClass::AccumulateNearestBinFast(const Geometry & g, ThreadIdType workUnit,
-                                                ThreadIdType numberOfWorkUnits, double fixedMinimum, double fixedScale,
-                                                double movingMinimum, double movingScale, std::uint64_t * counts,
+                                                ThreadIdType numberOfWorkUnits, double fixedOrigin, double fixedScale,
+                                                double movingOrigin, double movingScale, std::uint64_t * counts,
                                                 SampleMoments * moments, SizeValueType & validPoints) const
 {
   // The paper's estimate on the fast path: trilinear value, one bin pair per sample (or, with VMoments, the sums
-  // of SampleMoments, measured from fixedMinimum and movingMinimum). Specialised for speed: the corner offsets are
+  // of SampleMoments, measured from fixedOrigin and movingOrigin). Specialised for speed: the corner offsets are
   // fixed per evaluation and each row is clipped to the x range that maps inside the moving image before the
   // (still exact) per-sample test.
   constexpr unsigned int D = VirtualImageDimension;
@@ -715,7 +715,7 @@ itkTsallisMetricClass::AccumulateNearestBinFast(const Geometry & g, ThreadIdType
     }
   };
   SampleMoments sums;
-  auto          addMoments = [&](double f, double m) { sums.Add(f - fixedMinimum, m - movingMinimum); };
+  auto          addMoments = [&](double f, double m) { sums.Add(f - fixedOrigin, m - movingOrigin); };
   bool          movingAtLeastTwo = true;
   for (unsigned int d = 0; d < D; ++d)
   {
@@ -795,7 +795,7 @@ itkTsallisMetricClass::AccumulateNearestBinFast(const Geometry & g, ThreadIdType
       return v[0];
     };
     auto count = [&](IndexValueType a, double m) {
-      auto b = static_cast<IndexValueType>((m - movingMinimum) * movingScale);
+      auto b = static_cast<IndexValueType>((m - movingOrigin) * movingScale);
       b = std::min(std::max<IndexValueType>(b, 0), lastBin);
       ++local[a * bins + b];
       ++valid;
@@ -843,9 +843,8 @@ itkTsallisMetricClass::AccumulateNearestBinFast(const Geometry & g, ThreadIdType
           {
             return;
           }
-          a =
-            std::min(std::max<IndexValueType>(static_cast<IndexValueType>((fixedValue - fixedMinimum) * fixedScale), 0),
-                     lastBin);
+          a = std::min(
+            std::max<IndexValueType>(static_cast<IndexValueType>((fixedValue - fixedOrigin) * fixedScale), 0), lastBin);
         }
         count(a, lerp(frac, offset));
       }
