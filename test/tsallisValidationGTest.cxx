@@ -187,13 +187,11 @@ TEST_F(TsallisValidation, PetToMrNmiWithResolutionMatchingWithinTwoMillimetres)
 
 // q = 1 is Shannon: mit:1.0 and mi, nmit:1.0 and nmi give the same final parameters bit for bit on the 3D CT pair
 // (the whole run, every metric evaluation and every hill-climbing decision, must coincide).
-TEST_F(TsallisValidation, MitAtQOneIsMiBitForBit)
+namespace
 {
-  TSALLIS_NEED_PHANTOM();
-  const auto shannon = RegisterCt("mi");
-  const auto tsallis1 = RegisterCt("mit:1.0");
-  Report("ct_mi", shannon, nullptr);
-  Report("ct_mit1", tsallis1, nullptr);
+void
+ExpectSameRegistration(const tsallis::RegistrationResult & shannon, const tsallis::RegistrationResult & tsallis1)
+{
   ASSERT_EQ(shannon.parameters.size(), 6u);
   ASSERT_EQ(tsallis1.parameters.size(), shannon.parameters.size());
   for (std::size_t i = 0; i < shannon.parameters.size(); ++i)
@@ -204,6 +202,17 @@ TEST_F(TsallisValidation, MitAtQOneIsMiBitForBit)
   EXPECT_EQ(tsallis1.finalValue, shannon.finalValue);
   EXPECT_EQ(tsallis1.metricEvaluations, shannon.metricEvaluations);
 }
+} // namespace
+
+TEST_F(TsallisValidation, MitAtQOneIsMiBitForBit)
+{
+  TSALLIS_NEED_PHANTOM();
+  const auto shannon = RegisterCt("mi");
+  const auto tsallis1 = RegisterCt("mit:1.0");
+  Report("ct_mi", shannon, nullptr);
+  Report("ct_mit1", tsallis1, nullptr);
+  ExpectSameRegistration(shannon, tsallis1);
+}
 
 TEST_F(TsallisValidation, NmitAtQOneIsNmiBitForBit)
 {
@@ -212,13 +221,5 @@ TEST_F(TsallisValidation, NmitAtQOneIsNmiBitForBit)
   const auto tsallis1 = RegisterCt("nmit:1.0");
   Report("ct_nmi", shannon, nullptr);
   Report("ct_nmit1", tsallis1, nullptr);
-  ASSERT_EQ(shannon.parameters.size(), 6u);
-  ASSERT_EQ(tsallis1.parameters.size(), shannon.parameters.size());
-  for (std::size_t i = 0; i < shannon.parameters.size(); ++i)
-  {
-    EXPECT_EQ(tsallis1.parameters[i], shannon.parameters[i]) << "parameter " << i;
-  }
-  EXPECT_EQ(tsallis1.fixedParameters, shannon.fixedParameters);
-  EXPECT_EQ(tsallis1.finalValue, shannon.finalValue);
-  EXPECT_EQ(tsallis1.metricEvaluations, shannon.metricEvaluations);
+  ExpectSameRegistration(shannon, tsallis1);
 }
