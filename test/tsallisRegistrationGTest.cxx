@@ -229,6 +229,51 @@ TEST(ClassicPair, TsallisAtQOneIsShannon)
   }
 }
 
+TEST(ClassicPair, EccFollowsNmiStepForStep)
+{
+  // ECC = 2 - 2/NMI is an increasing function of NMI and the hill climber only compares values, so ecc must take
+  // exactly the steps of nmi and end at the same transform, with ECC's value of the final NMI. This is why the
+  // paper's "Correlation" row, which differs from its NMI row, cannot be ECC computed from the same histogram.
+  const std::string data = TSALLIS_ITK_EXAMPLES_DATA;
+  const std::string fixedPath = data + "/BrainT1SliceBorder20.png";
+  const std::string movingPath = data + "/BrainProtonDensitySliceR10X13Y17.png";
+  TSALLIS_NEED_FILE(fixedPath);
+  TSALLIS_NEED_FILE(movingPath);
+  auto                         fixed = Read<2>(fixedPath);
+  auto                         moving = Read<2>(movingPath);
+  tsallis::RegistrationOptions nmiOptions, eccOptions;
+  nmiOptions.metric = "nmi";
+  eccOptions.metric = "ecc";
+  std::vector<double> nmiPath, eccPath; // the value after every iteration of every level
+  nmiOptions.iterationProgress = [&nmiPath](unsigned int, std::size_t, double value) { nmiPath.push_back(value); };
+  eccOptions.iterationProgress = [&eccPath](unsigned int, std::size_t, double value) { eccPath.push_back(value); };
+  const auto nmi = tsallis::RegisterImages<2>(fixed, moving, nmiOptions);
+  const auto ecc = tsallis::RegisterImages<2>(fixed, moving, eccOptions);
+  EXPECT_EQ(ecc.parameters, nmi.parameters);
+  EXPECT_EQ(ecc.metricEvaluations, nmi.metricEvaluations);
+  ASSERT_EQ(ecc.levels.size(), nmi.levels.size());
+  for (std::size_t level = 0; level < nmi.levels.size(); ++level)
+  {
+    EXPECT_EQ(ecc.levels[level].parameters, nmi.levels[level].parameters) << "level " << level;
+    EXPECT_EQ(ecc.levels[level].metricEvaluations, nmi.levels[level].metricEvaluations) << "level " << level;
+  }
+  ASSERT_EQ(eccPath.size(), nmiPath.size());
+  ASSERT_GT(nmiPath.size(), 10u);
+  for (std::size_t i = 0; i < nmiPath.size(); ++i)
+  {
+    ASSERT_NEAR(eccPath[i], -(2.0 - 2.0 / -nmiPath[i]), 1e-12) << "iteration " << i;
+  }
+  // GetValue() is minus the similarity; both values follow from the final entropies, H_A + H_B over H_AB and
+  // 2 MI / (H_A + H_B).
+  ASSERT_TRUE(nmi.hasEntropies && ecc.hasEntropies);
+  const double marginals = nmi.fixedEntropy + nmi.movingEntropy;
+  EXPECT_NEAR(-nmi.finalValue, marginals / nmi.jointEntropy, 1e-12);
+  EXPECT_NEAR(-ecc.finalValue, 2.0 * (marginals - nmi.jointEntropy) / marginals, 1e-12);
+  EXPECT_NEAR(ecc.finalValue, -(2.0 - 2.0 / -nmi.finalValue), 1e-12);
+  EXPECT_GT(-ecc.finalValue, 0.0);
+  EXPECT_LT(-ecc.finalValue, 1.0); // ECC is in [0, 1], NMI in [1, 2]: the two values differ
+}
+
 TEST(Colin27, RecoversARigidMisalignmentThisTestApplied)
 {
   const std::string path = TSALLIS_COLIN27;
