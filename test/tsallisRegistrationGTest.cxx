@@ -72,6 +72,30 @@ Read(const std::string & path)
   return reader->GetOutput();
 }
 
+// ITK's T1 and PD slice pair, the PD rotated by 10 degrees and shifted by (13, 17) mm. Use as
+// `if (!ReadClassicPair(fixed, moving)) return;`: when a file is missing the test is skipped (failed under
+// TSALLIS_REQUIRE_DATA=1) and this returns false.
+bool
+ReadClassicPair(itk::Image<float, 2>::Pointer & fixed, itk::Image<float, 2>::Pointer & moving)
+{
+  const std::string data = TSALLIS_ITK_EXAMPLES_DATA;
+  const std::string fixedPath = data + "/BrainT1SliceBorder20.png";
+  const std::string movingPath = data + "/BrainProtonDensitySliceR10X13Y17.png";
+  bool              found = false;
+  [&]() {
+    TSALLIS_NEED_FILE(fixedPath);
+    TSALLIS_NEED_FILE(movingPath);
+    found = true;
+  }();
+  if (!found)
+  {
+    return false;
+  }
+  fixed = Read<2>(fixedPath);
+  moving = Read<2>(movingPath);
+  return true;
+}
+
 template <unsigned int D>
 const itk::MatrixOffsetTransformBase<double, D, D> *
 AsMatrixOffset(const tsallis::RegistrationResult & result)
@@ -147,13 +171,11 @@ class ClassicPair : public ::testing::TestWithParam<std::string>
 
 TEST_P(ClassicPair, RecoversTenDegreesAndTheShift)
 {
-  const std::string data = TSALLIS_ITK_EXAMPLES_DATA;
-  const std::string fixedPath = data + "/BrainT1SliceBorder20.png";
-  const std::string movingPath = data + "/BrainProtonDensitySliceR10X13Y17.png";
-  TSALLIS_NEED_FILE(fixedPath);
-  TSALLIS_NEED_FILE(movingPath);
-  auto fixed = Read<2>(fixedPath);
-  auto moving = Read<2>(movingPath);
+  itk::Image<float, 2>::Pointer fixed, moving;
+  if (!ReadClassicPair(fixed, moving))
+  {
+    return;
+  }
 
   tsallis::RegistrationOptions options;
   options.metric = GetParam();
@@ -207,13 +229,11 @@ TEST(ClassicPair, DirectionCosinesArePhysical)
 TEST(ClassicPair, TsallisAtQOneIsShannon)
 {
   // mit and nmit at q = 1 must give bit-for-bit the transforms of mi and nmi.
-  const std::string data = TSALLIS_ITK_EXAMPLES_DATA;
-  const std::string fixedPath = data + "/BrainT1SliceBorder20.png";
-  const std::string movingPath = data + "/BrainProtonDensitySliceR10X13Y17.png";
-  TSALLIS_NEED_FILE(fixedPath);
-  TSALLIS_NEED_FILE(movingPath);
-  auto fixed = Read<2>(fixedPath);
-  auto moving = Read<2>(movingPath);
+  itk::Image<float, 2>::Pointer fixed, moving;
+  if (!ReadClassicPair(fixed, moving))
+  {
+    return;
+  }
   for (const auto & pair : { std::make_pair("mi", "mit"), std::make_pair("nmi", "nmit") })
   {
     tsallis::RegistrationOptions shannon, tsallisq;
@@ -234,13 +254,11 @@ TEST(ClassicPair, EccFollowsNmiStepForStep)
   // ECC = 2 - 2/NMI is an increasing function of NMI and the hill climber only compares values, so ecc must take
   // exactly the steps of nmi and end at the same transform, with ECC's value of the final NMI. This is why the
   // paper's "Correlation" row, which differs from its NMI row, cannot be ECC computed from the same histogram.
-  const std::string data = TSALLIS_ITK_EXAMPLES_DATA;
-  const std::string fixedPath = data + "/BrainT1SliceBorder20.png";
-  const std::string movingPath = data + "/BrainProtonDensitySliceR10X13Y17.png";
-  TSALLIS_NEED_FILE(fixedPath);
-  TSALLIS_NEED_FILE(movingPath);
-  auto                         fixed = Read<2>(fixedPath);
-  auto                         moving = Read<2>(movingPath);
+  itk::Image<float, 2>::Pointer fixed, moving;
+  if (!ReadClassicPair(fixed, moving))
+  {
+    return;
+  }
   tsallis::RegistrationOptions nmiOptions, eccOptions;
   nmiOptions.metric = "nmi";
   eccOptions.metric = "ecc";
