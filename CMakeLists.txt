@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.16.3)
 # Debian's ITKConfig runs FindHDF5, which needs the C language.
-project(TsallisRegistration LANGUAGES C CXX)
+project(TsallisRegistration VERSION 1.0.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -7,16 +7,27 @@ set(TsallisRegistration_SRCS
 if(COMMAND itk_module_add_library)
   itk_module_add_library(TsallisRegistration ${TsallisRegistration_SRCS})
 else()
+  # Against an installed ITK: the library links only the ITK modules of DEPENDS (the test dependencies are the
+  # tests' own), so that the installed CMake package asks its users for no more than that.
   add_library(TsallisRegistration ${TsallisRegistration_SRCS})
+  set_target_properties(TsallisRegistration PROPERTIES
+    VERSION ${PROJECT_VERSION}
+    SOVERSION ${PROJECT_VERSION_MAJOR})
   generate_export_header(TsallisRegistration
     EXPORT_FILE_NAME ${CMAKE_BINARY_DIR}/include/TsallisRegistrationExport.h
     EXPORT_MACRO_NAME TsallisRegistration_EXPORT
     NO_EXPORT_MACRO_NAME TsallisRegistration_HIDDEN
     STATIC_DEFINE ITK_STATIC)
+  # ITK's module targets carry no include directories; the installed package adds those of the consumer's ITK.
+  itk_module_config(_tr_itk ${TsallisRegistration_DEPENDS})
+  list(TRANSFORM _tr_itk_INCLUDE_DIRS PREPEND "$<BUILD_INTERFACE:")
+  list(TRANSFORM _tr_itk_INCLUDE_DIRS APPEND ">")
   target_include_directories(TsallisRegistration PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-    $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/include>)
-  target_link_libraries(TsallisRegistration PUBLIC ${ITK_LIBRARIES})
+    $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/include>
+    ${_tr_itk_INCLUDE_DIRS}
+    $<INSTALL_INTERFACE:${TsallisRegistration_INSTALL_INCLUDE_DIR}>)
+  target_link_libraries(TsallisRegistration PUBLIC ${_tr_itk_LIBRARIES})
 endif()
 
 # The headers need C++17 (if constexpr, generic lambdas): every target that

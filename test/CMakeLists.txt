@@ -111,6 +111,12 @@ if(TARGET tsallis)
     set_tests_properties(tsallis.cli.${name} PROPERTIES LABELS tool TIMEOUT 180)
   endfunction()
 
+  # The version is the project's, as the package and its CMake version file give it.
+  add_test(NAME tsallis.cli.version COMMAND tsallis --version)
+  string(REPLACE "." "\\." _tr_version_regex "${PROJECT_VERSION}")
+  set_tests_properties(tsallis.cli.version PROPERTIES LABELS tool
+    PASS_REGULAR_EXPRESSION "^tsallis ${_tr_version_regex}\n$")
+
   tsallis_cli_test(no-command 2 "^Usage: tsallis <command>" MULTILINE)
   tsallis_cli_test(unknown-command 2 "^tsallis: unknown command 'bogus'" ARGS bogus)
   tsallis_cli_test(unknown-option 2 "^tsallis register: unknown option '--colour'"

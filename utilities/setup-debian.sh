@@ -15,7 +15,7 @@ packages=(
   libvtk9-dev xvfb xauth
   libgtest-dev
   elastix
-  ccache
+  ccache dpkg-dev
   slurmctld slurmd slurm-client munge
 )
 missing=()

@@ -34,7 +34,7 @@ PrintUsage(std::ostream & os)
   {
     os << "  " << c.name << std::string(16 - std::strlen(c.name), ' ') << c.summary << '\n';
   }
-  os << "\nRun 'tsallis <command> --help' for the options of a command.\n";
+  os << "\nRun 'tsallis <command> --help' for the options of a command, 'tsallis --version' for the version.\n";
 }
 } // namespace
 
@@ -50,6 +50,11 @@ main(int argc, char * argv[])
   if (name == "--help" || name == "-h" || name == "help")
   {
     PrintUsage(std::cout);
+    return 0;
+  }
+  if (name == "--version")
+  {
+    std::cout << "tsallis " << TSALLIS_VERSION << '\n';
     return 0;
   }
   for (const auto & c : commands)
