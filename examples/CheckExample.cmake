@@ -1,0 +1,91 @@
+# Runs one example program on data with a known answer and checks the answer.
+#
+#   cmake -DEXAMPLE=register|sweep -DCOMMAND=path/to/program "-DINPUTS=arg;arg;..." -P CheckExample.cmake
+#
+# register: RegisterWithTsallisMetric on ITK's T1 / PD pair, misaligned by 10 degrees and (13.1, 15.9) mm about the
+#           fixed image centre; each metric's line must give the angle within 0.1 degree and the shift within 0.5 mm (ITK's
+#           Software Guide transform at the fixed image centre (110, 128): 10 degrees, (13.10, 15.92) mm).
+# sweep:    TsallisMetricRotationSweep of an image against rotated copies of itself; every measure must peak at
+#           zero rotation and fall off on both sides.
+# A missing input file exits with 77 (skipped) unless TSALLIS_REQUIRE_DATA is set in the environment.
+foreach(required EXAMPLE COMMAND INPUTS)
+  if(NOT DEFINED ${required})
+    message(FATAL_ERROR "CheckExample.cmake needs -D${required}=...")
+  endif()
+endforeach()
+
+foreach(input ${INPUTS})
+  if(input MATCHES "/" AND NOT EXISTS "${input}")
+    if("$ENV{TSALLIS_REQUIRE_DATA}" STREQUAL "")
+      message(STATUS "skipped: ${input} is missing")
+      cmake_language(EXIT 77)
+    endif()
+    message(FATAL_ERROR "${input} is missing (TSALLIS_REQUIRE_DATA is set)")
+  endif()
+endforeach()
+
+execute_process(COMMAND ${COMMAND} ${INPUTS} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+message(STATUS "${out}${err}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${COMMAND} exited with ${rc}")
+endif()
+
+# low <= value <= high (if() compares numbers as doubles).
+function(check_between what value low high)
+  if(NOT value MATCHES "^-?[0-9]+(\\.[0-9]*)?([eE][-+]?[0-9]+)?$")
+    message(FATAL_ERROR "${what}: '${value}' is not a number")
+  endif()
+  if(value LESS low OR value GREATER high)
+    message(FATAL_ERROR "${what} = ${value}, expected between ${low} and ${high}")
+  endif()
+  message(STATUS "${what} = ${value}: within [${low}, ${high}]")
+endfunction()
+
+if(EXAMPLE STREQUAL "register")
+  foreach(metric MIT NMIT)
+    set(number "(-?[0-9.eE+-]+)")
+    if(NOT out MATCHES "(^|\n)${metric} rotation ${number} deg, translation \\[${number}, ${number}\\] mm")
+      message(FATAL_ERROR "no result line for ${metric}")
+    endif()
+    check_between("${metric} angle (deg)" "${CMAKE_MATCH_2}" 9.9 10.1)
+    check_between("${metric} shift x (mm)" "${CMAKE_MATCH_3}" 12.6 13.6)
+    check_between("${metric} shift y (mm)" "${CMAKE_MATCH_4}" 15.42 16.42)
+  endforeach()
+elseif(EXAMPLE STREQUAL "sweep")
+  # CSV: angle_deg then one column per measure. Every measure's maximum must be the row at angle 0, strictly above
+  # the first and the last row.
+  string(REGEX REPLACE "\n$" "" out "${out}")
+  string(REPLACE "\n" ";" rows "${out}")
+  list(POP_FRONT rows header)
+  string(REPLACE "," ";" names "${header}")
+  list(LENGTH names columns)
+  list(LENGTH rows count)
+  if(count LESS 3)
+    message(FATAL_ERROR "the sweep printed ${count} rows")
+  endif()
+  math(EXPR last "${columns} - 1")
+  foreach(c RANGE 1 ${last})
+    list(GET names ${c} name)
+    set(best "")
+    set(bestAngle "")
+    set(values "")
+    foreach(row ${rows})
+      string(REPLACE "," ";" fields "${row}")
+      list(GET fields 0 angle)
+      list(GET fields ${c} value)
+      list(APPEND values ${value})
+      if(best STREQUAL "" OR value GREATER best)
+        set(best ${value})
+        set(bestAngle ${angle})
+      endif()
+    endforeach()
+    check_between("${name}: angle of the maximum (deg)" "${bestAngle}" -1e-6 1e-6)
+    list(GET values 0 first)
+    list(GET values -1 final)
+    if(NOT best GREATER first OR NOT best GREATER final)
+      message(FATAL_ERROR "${name}: the maximum ${best} is not above the ends (${first}, ${final})")
+    endif()
+  endforeach()
+else()
+  message(FATAL_ERROR "unknown EXAMPLE '${EXAMPLE}'")
+endif()
