@@ -1,6 +1,9 @@
 #!/bin/bash
 # Builds and tests the module in the two ITK-tree configurations that an installed ITK cannot exercise:
-#   1. inside ITK's own build (Modules/External, itk_module_impl()),
+#   1. inside ITK's own build, enabled the way ITK users enable it: TsallisRegistration.remote.cmake copied to
+#      Modules/Remote/ and -DModule_TsallisRegistration=ON (itk_fetch_module clones the module, here from a local
+#      clone at the current commit instead of its public repository), then the install tree of that ITK build is
+#      used by examples/ through find_package(ITK COMPONENTS TsallisRegistration) (utilities/check-install.sh --itk);
 #   2. against an ITK build tree (ITKModuleExternal).
 # It fetches Debian's source of ITK 5.2.1 (apt-get source; needs a deb-src line), configures a minimal ITK with
 # only the modules this module needs (about 1 hour to build on 2 cores), and runs the module's unit tests in both
@@ -31,8 +34,11 @@ fi
 # A copy of the module at its current commit (the ITK tree must not see build directories of the module).
 rm -rf module-src
 git clone -q "$MODULE" module-src
-mkdir -p InsightToolkit-5.2.1/Modules/External
-ln -sfn "$WORK/module-src" InsightToolkit-5.2.1/Modules/External/TsallisRegistration
+commit=$(git -C module-src rev-parse HEAD)
+# ITK's remote-module file, pointing at that clone.
+rm -rf InsightToolkit-5.2.1/Modules/External/TsallisRegistration InsightToolkit-5.2.1/Modules/Remote/TsallisRegistration
+sed "s|GIT_REPOSITORY .*|GIT_REPOSITORY $WORK/module-src|" module-src/TsallisRegistration.remote.cmake \
+  >InsightToolkit-5.2.1/Modules/Remote/TsallisRegistration.remote.cmake
 
 modules=""
 for m in $(sed -n '/DEPENDS/,/DESCRIPTION/p' module-src/itk-module.cmake | grep -o 'ITK[A-Za-z0-9]*'); do
@@ -59,10 +65,13 @@ cmake --build external-build -j "$JOBS" >external-build.log
 (cd external-build && ctest -j "$JOBS" --output-on-failure)
 
 # 1. Inside ITK's build: the same tree with the module enabled (only the module's targets are built).
-cmake itk-build -DModule_TsallisRegistration=ON -DBUILD_TESTING=ON -DITK_USE_KWSTYLE=OFF -DITK_USE_CLANG_FORMAT=OFF \
-  >itk-module-configure.log
+cmake itk-build -DModule_TsallisRegistration=ON -DModule_TsallisRegistration_GIT_TAG="$commit" -DBUILD_TESTING=ON \
+  -DITK_USE_KWSTYLE=OFF -DITK_USE_CLANG_FORMAT=OFF >itk-module-configure.log
+test "$(git -C InsightToolkit-5.2.1/Modules/Remote/TsallisRegistration rev-parse HEAD)" = "$commit"
+# Only the module's targets: BUILD_TESTING=ON also adds the tests of every other enabled module.
 cmake --build itk-build -j "$JOBS" --target TsallisRegistrationUnitGTestDriver TsallisMetricBenchmark \
   >itk-module-build.log
-(cd itk-build/Modules/External/TsallisRegistration/test && ctest -j "$JOBS" --output-on-failure)
+(cd itk-build/Modules/Remote/TsallisRegistration/test && ctest -j "$JOBS" --output-on-failure)
+bash "$MODULE/utilities/check-install.sh" --itk "$WORK/itk-build"
 
 echo "$0: both ITK-tree configurations built and passed their tests"

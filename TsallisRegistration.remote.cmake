@@ -1,0 +1,34 @@
+#-- # Grading Level Criteria Report
+#-- EVALUATION DATE: 2026-12-16
+#-- EVALUATORS: [TsallisRegistration developers]
+#--
+#-- ## Compliance Level 3 star (Quality beta code)
+#--   - [X] API | executable interface is considered mostly stable and feature complete
+#--   - [X] 10% C0-code coverage demonstrated for testing suite
+#--   - [X] Some tests exist and pass on at least some platform
+#--   - [X] All requirements of Levels 2,1
+#--
+#-- ## Compliance Level 2 star (Alpha code feature API development or niche community/execution environment dependance)
+#--   - [X] Compiles for at least 1 niche set of execution environments, and perhaps others
+#--   - [X] All requirements of Levels 1
+#--
+#-- ## Compliance Level 1 star (Pre-alpha features under development and code of unknown quality)
+#--   - [X] Code compiles on at least 1 platform
+#--
+#-- ### Justification
+#       Built and tested with GCC 12 on Debian 12 against ITK 5.2.1, inside ITK's build, through ITKModuleExternal
+#       and against an installed ITK (utilities/check-itk-configurations.sh); formatted with ITK's clang-format.
+#       Windows and macOS have not been tried, hence level 3 and not 4.
+#
+# Copy this file to ITK's Modules/Remote/ and configure ITK with -DModule_TsallisRegistration=ON. GIT_TAG pins
+# the module's commit; -DModule_TsallisRegistration_GIT_TAG=<commit> overrides it.
+itk_fetch_module(TsallisRegistration
+  "Rigid multi-modal registration with Tsallis and Shannon mutual information: the metrics
+TsallisMutualInformationImageToImageMetricv4 and NormalizedTsallisMutualInformationImageToImageMetricv4 (q = 1 gives
+Shannon MI and Studholme's NMI), the HillClimbingOptimizerv4 and the pre-processing of
+Amaral-Silva, Murta-Jr, Azevedo-Marques, Wichert-Ana, Prasath, Studholme:
+'Validation of Tsallis Entropy In Inter-Modality Neuroimage Registration'."
+  MODULE_COMPLIANCE_LEVEL 3
+  GIT_REPOSITORY ${git_protocol}://github.com/InsightSoftwareConsortium/ITKTsallisRegistration.git
+  GIT_TAG f42e3850f6c58b0e137eaac8a653aa8b9ea65c25
+  )
