@@ -69,7 +69,7 @@ cmake itk-build -DModule_TsallisRegistration=ON -DModule_TsallisRegistration_GIT
   -DITK_USE_KWSTYLE=OFF -DITK_USE_CLANG_FORMAT=OFF >itk-module-configure.log
 test "$(git -C InsightToolkit-5.2.1/Modules/Remote/TsallisRegistration rev-parse HEAD)" = "$commit"
 # Only the module's targets: BUILD_TESTING=ON also adds the tests of every other enabled module.
-cmake --build itk-build -j "$JOBS" --target TsallisRegistrationUnitGTestDriver TsallisMetricBenchmark \
+cmake --build itk-build -j "$JOBS" --target TsallisRegistrationUnitGTestDriver TsallisMetricBenchmark itkTestDriver \
   >itk-module-build.log
 (cd itk-build/Modules/Remote/TsallisRegistration/test && ctest -j "$JOBS" --output-on-failure)
 bash "$MODULE/utilities/check-install.sh" --itk "$WORK/itk-build"
