@@ -49,8 +49,9 @@ namespace itk
  * The histogram metrics use the paper's estimate (NearestBin, each image's [min, max] in NumberOfBins bins,
  * default 64); Mattes uses the same number of bins. A specification "name:q" (e.g. "mit:0.9", "nmit:1.5") sets
  * q; q is only meaningful for `mit` and `nmit` and must be finite and positive; `mi`, `nmi` and `ecc` are q = 1
- * by definition, so giving them another q is an error. ECC is a monotone function of NMI (ECC = 2 - 2/NMI), so an
- * optimiser that only compares values finds the same optimum for both.
+ * by definition, so giving them another q is an error. Parse(text, q) combines the text with a q given separately
+ * (a command line's --q): agreeing values are accepted, conflicting ones refused naming both. ECC is a monotone
+ * function of NMI (ECC = 2 - 2/NMI), so an optimiser that only compares values finds the same optimum for both.
  *
  * Bad names and values throw itk::ExceptionObject with a one-line message.
  *
@@ -121,6 +122,38 @@ public:
       spec.qGiven = true;
     }
     VerifyEntropicIndexUse(spec);
+    return spec;
+  }
+
+  /** Parses "name" or "name:q" together with a q given separately (a command line's --q): the one measure
+   * specification every caller uses. A separate q that agrees with the text is accepted ("mit:0.9" with 0.9,
+   * "mi" with 1); one that conflicts with it is refused naming both ("mit:0.9" with 0.5, "mi" with 0.5). */
+  static Specification
+  Parse(const std::string & text, double separateQ)
+  {
+    return WithEntropicIndex(Parse(text), separateQ);
+  }
+
+  /** The specification with a separately given q: see Parse(text, separateQ). */
+  static Specification
+  WithEntropicIndex(Specification spec, double q)
+  {
+    if (!std::isfinite(q) || !(q > 0.0))
+    {
+      itkGenericExceptionMacro("the entropic index q must be a number > 0, not " << q);
+    }
+    if (spec.qGiven && q != spec.q)
+    {
+      itkGenericExceptionMacro("the measure '" << spec.name << ':' << spec.q << "' and q = " << q
+                                               << " give two different entropic indices; give q once");
+    }
+    if (!TakesEntropicIndex(spec.name) && q != 1.0)
+    {
+      itkGenericExceptionMacro("q = " << q << " conflicts with the measure '" << spec.name
+                                      << "', which is defined at q = 1 (q belongs to mit and nmit)");
+    }
+    spec.q = q;
+    spec.qGiven = true;
     return spec;
   }
 
@@ -195,7 +228,8 @@ private:
     }
     if (spec.qGiven && !TakesEntropicIndex(spec.name) && spec.q != 1.0)
     {
-      itkGenericExceptionMacro("the measure '" << spec.name << "' has no entropic index q (q belongs to mit and nmit)");
+      itkGenericExceptionMacro("q = " << spec.q << " conflicts with the measure '" << spec.name
+                                      << "', which is defined at q = 1 (q belongs to mit and nmit)");
     }
   }
 };

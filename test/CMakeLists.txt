@@ -20,6 +20,7 @@ set(TsallisRegistrationUnitTests_DEFAULT_SRCS
   itkHillClimbingOptimizerv4GTest.cxx
   itkHalfCircleOverlapModelGTest.cxx
   itkTsallisPreprocessingGTest.cxx
+  itkTsallisMetricFactoryGTest.cxx
   )
 # A developer working on one part may build only its tests:
 #   -DTsallisRegistration_UNIT_TEST_SOURCES=itkHillClimbingOptimizerv4GTest.cxx
@@ -135,6 +136,20 @@ if(TARGET tsallis)
   tsallis_cli_test(q-zero 2 "^tsallis register: the entropic index q must be a number > 0, not '0'"
     ARGS register --fixed @grad2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --metric mit:0
     ABSENT @out.tfm)
+  # One measure specification: --metric and --q that disagree are refused naming both, in register and in the
+  # measure lists of capture-range and clinical (a consistent pair is accepted: TsallisMetricFactory unit tests).
+  tsallis_cli_test(q-conflicts-with-measure 2
+    "^tsallis register: the measure 'mit:0.9' and q = 0.5 give two different entropic indices"
+    ARGS register --fixed @grad2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --metric mit:0.9 --q 0.5
+    ABSENT @out.tfm)
+  tsallis_cli_test(q-conflicts-with-shannon 2
+    "^tsallis register: q = 0.5 conflicts with the measure 'mi', which is defined at q = 1"
+    ARGS register --fixed @grad2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --metric mi --q 0.5
+    ABSENT @out.tfm)
+  tsallis_cli_test(q-conflicts-in-measure-list 2
+    "^tsallis capture-range: q = 0.5 conflicts with the measure 'nmi', which is defined at q = 1"
+    ARGS capture-range --fixed @grad3d.nrrd --moving @grad3d.nrrd --truth @far.tfm --out @study --measures mi,nmi:0.5
+    ABSENT @study)
   tsallis_cli_test(q-negative 2 "^tsallis register: --q must be a number greater than 0 and at most 1e\\+06, got .-0.5."
     ARGS register --fixed @grad2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --metric nmit --q -0.5
     ABSENT @out.tfm)

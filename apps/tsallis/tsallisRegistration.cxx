@@ -37,6 +37,15 @@ namespace
 {
 template <unsigned int VDimension>
 using InternalImage = itk::Image<float, VDimension>;
+
+// The measure of the options: --metric ("mit:0.9") with --q when given, parsed and checked in one place.
+template <unsigned int VDimension>
+typename itk::TsallisMetricFactory<InternalImage<VDimension>>::Specification
+MeasureSpecification(const RegistrationOptions & options)
+{
+  using Factory = itk::TsallisMetricFactory<InternalImage<VDimension>>;
+  return options.qGiven ? Factory::Parse(options.metric, options.q) : Factory::Parse(options.metric);
+}
 } // namespace
 
 void
@@ -51,23 +60,9 @@ VerifyTransformName(const std::string & name)
 void
 VerifyRegistrationOptions(const RegistrationOptions & options)
 {
-  using Factory = itk::TsallisMetricFactory<InternalImage<2>>;
   try
   {
-    auto spec = Factory::Parse(options.metric);
-    if (!spec.qGiven && options.qGiven)
-    {
-      spec.q = options.q;
-      spec.qGiven = true;
-      if (!(options.q > 0.0) || !std::isfinite(options.q))
-      {
-        throw std::invalid_argument("--q must be a number > 0");
-      }
-      if (!Factory::TakesEntropicIndex(spec.name))
-      {
-        throw std::invalid_argument("--q belongs to mit and nmit, not to '" + spec.name + "'");
-      }
-    }
+    MeasureSpecification<2>(options);
   }
   catch (const itk::ExceptionObject & e)
   {
@@ -116,13 +111,8 @@ RegisterImages(const itk::Image<float, VDimension> * fixed, const itk::Image<flo
   using Factory = itk::TsallisMetricFactory<ImageType>;
   using JointHistogramMetric = itk::TsallisJointHistogramImageToImageMetricv4<ImageType, ImageType, ImageType>;
 
-  auto spec = Factory::Parse(options.metric);
-  if (!spec.qGiven && options.qGiven)
-  {
-    spec.q = options.q;
-    spec.qGiven = true;
-  }
-  auto metric = Factory::Create(spec, options.bins);
+  const auto spec = MeasureSpecification<VDimension>(options);
+  auto       metric = Factory::Create(spec, options.bins);
 
   auto registration = RegistrationType::New();
   registration->SetFixedImage(fixed);
