@@ -24,6 +24,7 @@
 #include "itkIdentityTransform.h"
 #include "itkImageRegionIteratorWithIndex.h"
 #include "itkLinearInterpolateImageFunction.h"
+#include "itkMultiThreaderBase.h"
 #include "itkResampleImageFilter.h"
 
 #include <gtest/gtest.h>
@@ -31,6 +32,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 
 namespace
 {
@@ -370,6 +372,38 @@ TEST(TsallisClinical, ResumesWithoutRedoingFinishedRows)
   EXPECT_NE(log[0].find("1 already in"), std::string::npos);
   EXPECT_NE(log[0].find("1 to run"), std::string::npos);
   EXPECT_EQ(tsallis::ParseClinicalCsv(tsallis::ReadTextFile(csv.string())).size(), 2u);
+  fs::remove_all(dir);
+}
+
+// Parallel pairs share the threads --threads set (ITK's global default) and leave it as it was: the study used
+// to set the global count from the number of cores and never restore it.
+TEST(TsallisClinical, ParallelPairsShareTheThreadsAndRestoreThem)
+{
+  const fs::path     dir = FreshDirectory("threads");
+  ImageType::Pointer fixed, moving;
+  const auto         pairs = WriteSyntheticPatient(dir, fixed, moving);
+  ASSERT_EQ(pairs.size(), 2u);
+  const auto before = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(4);
+  auto settings = FastSettings(dir / "out", { "nmi" });
+  settings.jobs = 2;
+  settings.overlays = true;
+  std::vector<itk::ThreadIdType> during;
+  std::mutex                     mutex;
+  settings.drawOverlay = [&](const tsallis::Slice2D &, const tsallis::Slice2D &, const std::string &) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    during.push_back(itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads());
+  };
+  const auto rows = tsallis::RunClinicalStudy(pairs, settings);
+  const auto after = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(before);
+  ASSERT_EQ(rows.size(), 2u);
+  ASSERT_FALSE(during.empty());
+  for (const auto threads : during)
+  {
+    EXPECT_EQ(threads, 2u); // 4 threads shared by 2 jobs
+  }
+  EXPECT_EQ(after, 4u);
   fs::remove_all(dir);
 }
 

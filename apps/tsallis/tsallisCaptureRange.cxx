@@ -6,6 +6,7 @@
 #include "tsallisCommon.h"
 #include "tsallisRire.h"
 #include "tsallisText.h"
+#include "tsallisThreads.h"
 
 #include "itkEuler3DTransform.h"
 #include "itkImageRegionConstIterator.h"
@@ -254,28 +255,6 @@ LoadAndRepairCsv(const std::string & path)
   return rows;
 }
 
-/** Restores the global ITK thread count on scope exit. */
-struct GlobalThreadsGuard
-{
-  explicit GlobalThreadsGuard(bool single)
-    : m_Saved(itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads())
-    , m_Active(single)
-  {
-    if (m_Active)
-    {
-      itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(1);
-    }
-  }
-  ~GlobalThreadsGuard()
-  {
-    if (m_Active)
-    {
-      itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(m_Saved);
-    }
-  }
-  itk::ThreadIdType m_Saved;
-  bool              m_Active;
-};
 } // namespace
 
 // ---------------------------------------------------------------------------------------------------------
@@ -1071,8 +1050,9 @@ RunCaptureRangeStudy(const CaptureImageType * fixed, const CaptureImageType * mo
   }
 
   const unsigned int jobs = std::max(1u, std::min<unsigned int>(options.jobs, static_cast<unsigned int>(todo.size())));
-  GlobalThreadsGuard threadsGuard(jobs > 1);
-  std::mutex         mutex;
+  // Several registrations at once each run on one thread, so that a row does not depend on the load.
+  const ScopedThreadShare  threadShare(jobs, true);
+  std::mutex               mutex;
   std::atomic<std::size_t> next{ 0 };
   std::size_t              finished = 0;
   std::exception_ptr       fatal;

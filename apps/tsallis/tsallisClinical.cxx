@@ -16,7 +16,9 @@
  *
  *=========================================================================*/
 #include "tsallisClinical.h"
+
 #include "tsallisText.h"
+#include "tsallisThreads.h"
 
 #include "itkEuler3DTransform.h"
 #include "itkHillClimbingOptimizerv4.h"
@@ -985,11 +987,8 @@ RunClinicalStudy(const std::vector<ClinicalPair> & pairs, const ClinicalSettings
 
   const unsigned int jobs =
     std::max(1u, std::min<unsigned int>(settings.jobs, static_cast<unsigned int>(pairs.size())));
-  if (jobs > 1)
-  {
-    const unsigned int hardware = std::max(1u, std::thread::hardware_concurrency());
-    itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(std::max(1u, hardware / jobs));
-  }
+  // The threads of --threads (or all cores) shared out among the jobs, and restored when the study ends.
+  const ScopedThreadShare  threadShare(jobs);
   std::atomic<std::size_t> next{ 0 };
   std::atomic<std::size_t> finished{ 0 };
   std::exception_ptr       firstError;
