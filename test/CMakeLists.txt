@@ -131,6 +131,11 @@ if(TARGET tsallis)
     ARGS register --fixed @missing.nii.gz --moving @grad2d.nrrd --output-transform @out.tfm ABSENT @out.tfm)
   tsallis_cli_test(unreadable-file 2 "^tsallis register: cannot read image '[^']*junk.nii.gz'"
     ARGS register --fixed @grad2d.nrrd --moving @junk.nii.gz --output-transform @out.tfm ABSENT @out.tfm)
+  # MetaIO only prints that the data stop early, above the message, and returns the image: refused, one line.
+  tsallis_cli_test(truncated-metaimage 2
+    "^tsallis register: cannot read image '[^']*truncated.mha': its data stop before the end its header gives \\(MetaImage: M_ReadElementsData: data not read completely ideal = 1024 : actual = 64\\)"
+    ARGS register --fixed @grad2d.nrrd --moving @truncated.mha --output-transform @out.tfm ABSENT @out.tfm
+    PRESERVE @truncated.mha)
   tsallis_cli_test(wrong-dimension 2 "is 2D but the moving image '[^']*grad3d.nrrd' is 3D"
     ARGS register --fixed @grad2d.nrrd --moving @grad3d.nrrd --output-transform @out.tfm ABSENT @out.tfm)
   tsallis_cli_test(q-zero 2 "^tsallis register: the entropic index q must be a number > 0, not '0'"

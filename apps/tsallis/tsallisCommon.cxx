@@ -10,6 +10,7 @@
 #include "itkImageFileWriter.h"
 #include "itkImageIOFactory.h"
 #include "itkImageSeriesReader.h"
+#include "itkOutputWindow.h"
 #include "itkTransformFactoryBase.h"
 #include "itkTransformFileReader.h"
 #include "itkTransformFileWriter.h"
@@ -22,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <regex>
 #include <sstream>
 #include <unistd.h>
@@ -559,11 +561,103 @@ EffectiveDimension(const std::vector<std::size_t> & size)
   }
   return dimension;
 }
+// What ITK's readers print while they read one file: ITK's warnings go to its OutputWindow, MetaIO's and GDCM's to
+// std::cerr. A Capture holds both for its lifetime (one at a time: std::cerr is process-wide), so that they are
+// not printed above the tool's own one-line message; Text() gives them on one line, to fold into that message.
+class CollectingOutputWindow : public itk::OutputWindow
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(CollectingOutputWindow);
+  using Self = CollectingOutputWindow;
+  using Superclass = itk::OutputWindow;
+  using Pointer = itk::SmartPointer<Self>;
+  itkNewMacro(Self);
+  itkTypeMacro(CollectingOutputWindow, OutputWindow);
+
+  void
+  DisplayText(const char * text) override
+  {
+    m_Text += text;
+    m_Text += ' ';
+  }
+  void
+  DisplayErrorText(const char * text) override
+  {
+    DisplayText(text);
+  }
+  void
+  DisplayWarningText(const char * text) override
+  {
+    DisplayText(text);
+  }
+  void
+  DisplayGenericOutputText(const char * text) override
+  {
+    DisplayText(text);
+  }
+  void
+  DisplayDebugText(const char * text) override
+  {
+    DisplayText(text);
+  }
+
+  std::string m_Text;
+
+protected:
+  CollectingOutputWindow() = default;
+  ~CollectingOutputWindow() override = default;
+};
+
+class ReaderDiagnostics
+{
+public:
+  ReaderDiagnostics()
+    : m_Lock(Mutex())
+    , m_Previous(itk::OutputWindow::GetInstance())
+    , m_Window(CollectingOutputWindow::New())
+    , m_SavedCerr(std::cerr.rdbuf(m_Cerr.rdbuf()))
+  {
+    itk::OutputWindow::SetInstance(m_Window);
+  }
+  ~ReaderDiagnostics()
+  {
+    std::cerr.rdbuf(m_SavedCerr);
+    itk::OutputWindow::SetInstance(m_Previous);
+  }
+  ITK_DISALLOW_COPY_AND_MOVE(ReaderDiagnostics);
+
+  /** Everything printed so far, on one line (an ITK warning's "WARNING: In file, line N" framing dropped). */
+  std::string
+  Text() const
+  {
+    std::string text = m_Window->m_Text + ' ' + m_Cerr.str();
+    text = std::regex_replace(text, std::regex("WARNING: In [^\\n]*, line [0-9]+\\s*"), "");
+    text = std::regex_replace(text, std::regex("[A-Za-z0-9]+ \\(0x[0-9a-f]+\\): "), "");
+    text = std::regex_replace(text, std::regex("\\s+"), " ");
+    const auto first = text.find_first_not_of(' ');
+    const auto last = text.find_last_not_of(' ');
+    return first == std::string::npos ? std::string() : text.substr(first, last - first + 1);
+  }
+
+private:
+  static std::mutex &
+  Mutex()
+  {
+    static std::mutex mutex;
+    return mutex;
+  }
+  std::lock_guard<std::mutex>     m_Lock;
+  itk::OutputWindow::Pointer      m_Previous;
+  CollectingOutputWindow::Pointer m_Window;
+  std::ostringstream              m_Cerr;
+  std::streambuf *                m_SavedCerr;
+};
 } // namespace
 
 ImageInformation
 ReadImageInformation(const std::string & path)
 {
+  const ReaderDiagnostics diagnostics; // ITK's messages about the header are folded into the error, if any
   RequireExists(path, "image");
   ImageInformation info;
   info.path = path;
@@ -612,7 +706,9 @@ ReadImageInformation(const std::string & path)
   }
   catch (const itk::ExceptionObject & e)
   {
-    throw InputError("cannot read image '" + path + "': " + ExceptionText(e));
+    const std::string printed = diagnostics.Text();
+    throw InputError("cannot read image '" + path + "': " + ExceptionText(e) +
+                     (printed.empty() ? "" : " (" + printed + ")"));
   }
   return info;
 }
@@ -664,6 +760,7 @@ ReadImage(const std::string & path)
     CheckGzipComplete(path);
     CheckUncompressedNiftiSize(path, info);
   }
+  const ReaderDiagnostics diagnostics;
   try
   {
     typename ImageType::Pointer image;
@@ -683,11 +780,20 @@ ReadImage(const std::string & path)
       image = reader->GetOutput();
     }
     image->DisconnectPipeline();
+    // MetaIO reports data that stop before the end the header gives only by printing, and returns the image.
+    const std::string printed = diagnostics.Text();
+    if (printed.find("not read completely") != std::string::npos)
+    {
+      throw InputError("cannot read image '" + path + "': its data stop before the end its header gives (" + printed +
+                       ")");
+    }
     return image;
   }
   catch (const itk::ExceptionObject & e)
   {
-    throw InputError("cannot read image '" + path + "' (truncated or corrupt?): " + ExceptionText(e));
+    const std::string printed = diagnostics.Text();
+    throw InputError("cannot read image '" + path + "' (truncated or corrupt?): " + ExceptionText(e) +
+                     (printed.empty() ? "" : " (" + printed + ")"));
   }
 }
 
