@@ -1,0 +1,20 @@
+# Wheels for PyPI (itk-tsallisregistration) and the C++ build on Linux, macOS and Windows, with the reusable
+# workflows ITK remote modules use. GitHub Actions cannot run on the project's own machines: this file has not been
+# run; see README, "Python".
+name: Build, test, package
+
+on: [push, pull_request]
+
+jobs:
+  cxx-build-workflow:
+    uses: InsightSoftwareConsortium/ITKRemoteModuleBuildTestPackageAction/.github/workflows/build-test-cxx.yml@v5.4.3
+    with:
+      # The tool and its figures need VTK, which the ITK builds of the workflow do not have.
+      cmake-options: '-DTsallisRegistration_BUILD_APPLICATIONS:BOOL=OFF'
+
+  python-build-workflow:
+    uses: InsightSoftwareConsortium/ITKRemoteModuleBuildTestPackageAction/.github/workflows/build-test-package-python.yml@v5.4.3
+    with:
+      cmake-options: '-DTsallisRegistration_BUILD_APPLICATIONS:BOOL=OFF'
+    secrets:
+      pypi_password: ${{ secrets.pypi_password }}
