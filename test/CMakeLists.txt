@@ -136,6 +136,15 @@ if(TARGET tsallis)
     "^tsallis register: cannot read image '[^']*truncated.mha': its data stop before the end its header gives \\(MetaImage: M_ReadElementsData: data not read completely ideal = 1024 : actual = 64\\)"
     ARGS register --fixed @grad2d.nrrd --moving @truncated.mha --output-transform @out.tfm ABSENT @out.tfm
     PRESERVE @truncated.mha)
+  tsallis_cli_test(zero-spacing 2
+    "^tsallis register: cannot read image '[^']*zero-spacing.mha': its spacing along axis 0 is 0; spacings must be finite numbers greater than 0"
+    ARGS register --fixed @zero-spacing.mha --moving @grad2d.nrrd --output-transform @out.tfm ABSENT @out.tfm)
+  tsallis_cli_test(negative-spacing 2
+    "^tsallis register: cannot read image '[^']*negative-spacing.mha': its spacing along axis 1 is -0.5"
+    ARGS register --fixed @grad2d.nrrd --moving @negative-spacing.mha --output-transform @out.tfm ABSENT @out.tfm)
+  tsallis_cli_test(singular-direction 2
+    "^tsallis register: cannot read image '[^']*singular-direction.mha': its direction cosines are not invertible"
+    ARGS register --fixed @grad2d.nrrd --moving @singular-direction.mha --output-transform @out.tfm ABSENT @out.tfm)
   tsallis_cli_test(wrong-dimension 2 "is 2D but the moving image '[^']*grad3d.nrrd' is 3D"
     ARGS register --fixed @grad2d.nrrd --moving @grad3d.nrrd --output-transform @out.tfm ABSENT @out.tfm)
   tsallis_cli_test(q-zero 2 "^tsallis register: the entropic index q must be a number > 0, not '0'"

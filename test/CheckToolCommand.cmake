@@ -11,7 +11,8 @@
 #   grad2d.nrrd   2D float 32x32, a smooth pattern;      grad3d.nrrd  3D float 16x16x8, a smooth pattern
 #   const2d.nrrd  2D float 32x32, every pixel 5;          nan2d.nrrd   grad2d with a NaN at index [10, 10]
 #   junk.nii.gz   a text file with an image's name;       far.tfm      a 2D affine transform shifting 10 km
-#   truncated.mha a 32x32 MetaImage whose data stop after 64 of its 1024 bytes
+#   truncated.mha a 32x32 MetaImage whose data stop after 64 of its 1024 bytes;  zero-spacing.mha,
+#   negative-spacing.mha, singular-direction.mha  32x32 MetaImages with that malformed header field
 foreach(required TOOL WORK_DIR EXPECT_RC EXPECT_STDERR)
   if(NOT DEFINED ${required})
     message(FATAL_ERROR "CheckToolCommand.cmake needs -D${required}=...")
@@ -58,11 +59,18 @@ write_nrrd("${WORK_DIR}/const2d.nrrd" const 32 32 1)
 write_nrrd("${WORK_DIR}/nan2d.nrrd" nan 32 32 1)
 write_nrrd("${WORK_DIR}/grad3d.nrrd" grad 16 16 8)
 file(WRITE "${WORK_DIR}/junk.nii.gz" "this is not an image\n")
-# A MetaImage whose header announces 32 x 32 bytes and whose data (text) stop after 64.
+# 32 x 32 MetaImages of bytes (the data are text) with one header field given: the data stop after 64 bytes, or the
+# spacing or direction is malformed.
+function(write_mha name header data)
+  file(WRITE "${WORK_DIR}/${name}"
+    "ObjectType = Image\nNDims = 2\nDimSize = 32 32\nElementType = MET_UCHAR\n${header}ElementDataFile = LOCAL\n${data}")
+endfunction()
 string(REPEAT "abcdefgh" 8 _tr_short_data)
-file(WRITE "${WORK_DIR}/truncated.mha"
-  "ObjectType = Image\nNDims = 2\nDimSize = 32 32\nElementType = MET_UCHAR\nElementSpacing = 1 1\n"
-  "ElementDataFile = LOCAL\n${_tr_short_data}")
+string(REPEAT "${_tr_short_data}" 16 _tr_full_data)
+write_mha(truncated.mha "ElementSpacing = 1 1\n" "${_tr_short_data}")
+write_mha(zero-spacing.mha "ElementSpacing = 0 1\n" "${_tr_full_data}")
+write_mha(negative-spacing.mha "ElementSpacing = 1 -0.5\n" "${_tr_full_data}")
+write_mha(singular-direction.mha "ElementSpacing = 1 1\nTransformMatrix = 1 0 1 0\n" "${_tr_full_data}")
 file(WRITE "${WORK_DIR}/far.tfm"
   "#Insight Transform File V1.0\n#Transform 0\nTransform: AffineTransform_double_2_2\n"
   "Parameters: 1 0 0 1 10000 10000\nFixedParameters: 0 0\n")

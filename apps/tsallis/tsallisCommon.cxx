@@ -564,6 +564,49 @@ EffectiveDimension(const std::vector<std::size_t> & size)
 // What ITK's readers print while they read one file: ITK's warnings go to its OutputWindow, MetaIO's and GDCM's to
 // std::cerr. A Capture holds both for its lifetime (one at a time: std::cerr is process-wide), so that they are
 // not printed above the tool's own one-line message; Text() gives them on one line, to fold into that message.
+// Spacing and direction of the axes the image will have: positive finite spacing, an invertible direction.
+void
+CheckGeometry(const std::string & path, const ImageInformation & info)
+{
+  const unsigned int n = std::min<unsigned int>(info.dimension, static_cast<unsigned int>(info.spacing.size()));
+  for (unsigned int d = 0; d < n; ++d)
+  {
+    if (!std::isfinite(info.spacing[d]) || !(info.spacing[d] > 0.0))
+    {
+      std::ostringstream text;
+      text << "cannot read image '" << path << "': its spacing along axis " << d << " is " << info.spacing[d]
+           << "; spacings must be finite numbers greater than 0";
+      throw InputError(text.str());
+    }
+  }
+  if (info.isDicomSeries || n < 2 || info.direction.size() < n)
+  {
+    return; // a DICOM series' direction comes from its slices' orientation, which ITK checks itself
+  }
+  const auto & m = info.direction;
+  const auto   at = [&m](unsigned int axis, unsigned int component) {
+    return component < m[axis].size() ? m[axis][component] : (axis == component ? 1.0 : 0.0);
+  };
+  double determinant = 0.0;
+  if (n == 2)
+  {
+    determinant = at(0, 0) * at(1, 1) - at(0, 1) * at(1, 0);
+  }
+  else
+  {
+    determinant = at(0, 0) * (at(1, 1) * at(2, 2) - at(1, 2) * at(2, 1)) -
+                  at(1, 0) * (at(0, 1) * at(2, 2) - at(0, 2) * at(2, 1)) +
+                  at(2, 0) * (at(0, 1) * at(1, 2) - at(0, 2) * at(1, 1));
+  }
+  if (!std::isfinite(determinant) || std::abs(determinant) < 1e-6)
+  {
+    std::ostringstream text;
+    text << "cannot read image '" << path << "': its direction cosines are not invertible (determinant " << determinant
+         << ")";
+    throw InputError(text.str());
+  }
+}
+
 class CollectingOutputWindow : public itk::OutputWindow
 {
 public:
@@ -690,6 +733,7 @@ ReadImageInformation(const std::string & path)
     {
       info.size.push_back(io->GetDimensions(d));
       info.spacing.push_back(io->GetSpacing(d));
+      info.direction.push_back(io->GetDirection(d));
     }
     if (info.isDicomSeries && numberOfSlices > 1)
     {
@@ -755,6 +799,7 @@ ReadImage(const std::string & path)
     throw InputError("cannot read image '" + path + "': it has " + std::to_string(info.numberOfComponents) +
                      " components per pixel; a scalar (or RGB) image is needed");
   }
+  CheckGeometry(path, info);
   if (!info.isDicomSeries)
   {
     CheckGzipComplete(path);

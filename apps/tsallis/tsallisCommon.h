@@ -173,15 +173,16 @@ private:
 /** What ReadImageInformation() learns without reading the pixels. */
 struct ImageInformation
 {
-  std::string              path;
-  bool                     isDicomSeries{ false };
-  unsigned int             fileDimension{ 0 }; ///< the number of axes stored in the file
-  unsigned int             dimension{ 0 };     ///< effective: trailing axes of size 1 removed, at least 2
-  std::vector<std::size_t> size;
-  std::vector<double>      spacing;
-  unsigned int             numberOfComponents{ 1 };
-  std::string              componentType;
-  std::size_t              componentBytes{ 0 };
+  std::string                      path;
+  bool                             isDicomSeries{ false };
+  unsigned int                     fileDimension{ 0 }; ///< the number of axes stored in the file
+  unsigned int                     dimension{ 0 };     ///< effective: trailing axes of size 1 removed, at least 2
+  std::vector<std::size_t>         size;
+  std::vector<double>              spacing;
+  std::vector<std::vector<double>> direction; ///< direction[axis][component], as the file gives it
+  unsigned int                     numberOfComponents{ 1 };
+  std::string                      componentType;
+  std::size_t                      componentBytes{ 0 };
 };
 
 /** Read the header of an image file, or of the first file of the DICOM series in a directory. Throws
