@@ -41,16 +41,7 @@ stamp() { echo "$(date -u +%Y-%m-%dT%H:%M:%SZ) $(date +%s) $*" >>"$WORK/timings.
 
 # 0. Packages.
 packages=(castxml swig python3-dev python3-numpy python3-pytest dpkg-dev ccache)
-missing=()
-for package in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
-done
-if [ "${#missing[@]}" -gt 0 ]; then
-  sudo=""
-  if [ "$(id -u)" -ne 0 ]; then sudo=sudo; fi
-  $sudo apt-get update
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y "${missing[@]}"
-fi
+bash "$MODULE/utilities/install-debian-packages.sh" "${packages[@]}"
 
 # 1. Source, extracted and patched once.
 if [ ! -f "$WORK/.source-ready" ]; then
