@@ -72,6 +72,12 @@ test "$(git -C InsightToolkit-5.2.1/Modules/Remote/TsallisRegistration rev-parse
 cmake --build itk-build -j "$JOBS" --target TsallisRegistrationUnitGTestDriver TsallisMetricBenchmark itkTestDriver \
   >itk-module-build.log
 (cd itk-build/Modules/Remote/TsallisRegistration/test && ctest -j "$JOBS" --output-on-failure)
+# The install tree of that ITK: reconfigured without testing (which enabled modules whose libraries only the tests
+# need and which were not built), with the module and the image I/O the examples use, built, then installed and
+# used by examples/ through find_package(ITK COMPONENTS TsallisRegistration ...).
+cmake itk-build -DBUILD_TESTING=OFF -DModule_ITKIOPNG=ON -DModule_ITKIONIFTI=ON -DModule_ITKIOMeta=ON \
+  >itk-install-configure.log
+cmake --build itk-build -j "$JOBS" >itk-install-build.log
 bash "$MODULE/utilities/check-install.sh" --itk "$WORK/itk-build"
 
 echo "$0: both ITK-tree configurations built and passed their tests"
