@@ -30,5 +30,5 @@ Amaral-Silva, Murta-Jr, Azevedo-Marques, Wichert-Ana, Prasath, Studholme:
 'Validation of Tsallis Entropy In Inter-Modality Neuroimage Registration'."
   MODULE_COMPLIANCE_LEVEL 3
   GIT_REPOSITORY ${git_protocol}://github.com/InsightSoftwareConsortium/ITKTsallisRegistration.git
-  GIT_TAG f42e3850f6c58b0e137eaac8a653aa8b9ea65c25
+  GIT_TAG 5de4715dbe06f4b0e9aefeb20a04c3df70323903
   )
