@@ -617,33 +617,13 @@ public:
   itkNewMacro(Self);
   itkTypeMacro(CollectingOutputWindow, OutputWindow);
 
+  // OutputWindow's error, warning, generic-output and debug texts all come here.
   void
   DisplayText(const char * text) override
   {
     m_Text += text;
     m_Text += ' ';
   }
-  void
-  DisplayErrorText(const char * text) override
-  {
-    DisplayText(text);
-  }
-  void
-  DisplayWarningText(const char * text) override
-  {
-    DisplayText(text);
-  }
-  void
-  DisplayGenericOutputText(const char * text) override
-  {
-    DisplayText(text);
-  }
-  void
-  DisplayDebugText(const char * text) override
-  {
-    DisplayText(text);
-  }
-
   std::string m_Text;
 
 protected:
