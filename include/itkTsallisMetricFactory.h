@@ -136,25 +136,18 @@ public:
 
   /** The specification with a separately given q: see Parse(text, separateQ). */
   static Specification
-  WithEntropicIndex(Specification spec, double q)
+  WithEntropicIndex(const Specification & spec, double q)
   {
-    if (!std::isfinite(q) || !(q > 0.0))
-    {
-      itkGenericExceptionMacro("the entropic index q must be a number > 0, not " << q);
-    }
+    Specification combined = spec;
+    combined.q = q;
+    combined.qGiven = true;
+    VerifyEntropicIndexUse(combined); // q finite and > 0, and 1 for the measures defined at q = 1
     if (spec.qGiven && q != spec.q)
     {
       itkGenericExceptionMacro("the measure '" << spec.name << ':' << spec.q << "' and q = " << q
                                                << " give two different entropic indices; give q once");
     }
-    if (!TakesEntropicIndex(spec.name) && q != 1.0)
-    {
-      itkGenericExceptionMacro("q = " << q << " conflicts with the measure '" << spec.name
-                                      << "', which is defined at q = 1 (q belongs to mit and nmit)");
-    }
-    spec.q = q;
-    spec.qGiven = true;
-    return spec;
+    return combined;
   }
 
   /** Parses a q value: a finite number > 0. */
