@@ -18,7 +18,7 @@
 #ifndef itkFastCorrelationImageToImageMetricv4_h
 #define itkFastCorrelationImageToImageMetricv4_h
 
-#include "itkTsallisJointHistogramImageToImageMetricv4.h"
+#include "itkOverlapSamplingImageToImageMetricv4.h"
 
 #include <cmath>
 
@@ -29,7 +29,7 @@ namespace itk
  * ITK's CorrelationImageToImageMetricv4, on this module's fast sampling path; value only.
  *
  * Over the samples x of the overlap (the same samples, overlap rule and trilinear moving values as the Tsallis
- * metrics; see TsallisJointHistogramImageToImageMetricv4), with fixed values f and moving values m,
+ * metrics; see OverlapSamplingImageToImageMetricv4), with fixed values f and moving values m,
  * \f[ \rho = \frac{\sum (f - \bar f)(m - \bar m)}{\sqrt{\sum (f - \bar f)^2 \sum (m - \bar m)^2}}, \qquad
  *     \mathrm{GetValue}() = -\rho^2 \f]
  * (0 when either image is constant over the overlap, as in ITK). Squaring makes the measure blind to the sign of
@@ -43,9 +43,9 @@ namespace itk
  * 1e-8 (that metric rounds every interpolated moving value to the moving pixel type); both count the same samples.
  *
  * It has no derivative (GetDerivative() and GetValueAndDerivative() throw): use it with a value-only optimiser
- * such as HillClimbingOptimizerv4, as the paper's "Correlation" measure is. The histogram options of the base
- * class (entropic index, bins, estimation) do not affect it, and its entropies are not computed (ComputesEntropies()
- * is false).
+ * such as HillClimbingOptimizerv4, as the paper's "Correlation" measure is. It is built on the sampling layer
+ * (OverlapSamplingImageToImageMetricv4) with a visitor that adds the sums of the moments; it has no histogram, bins
+ * or entropic index (ComputesEntropies() is false).
  *
  * \par References
  * H. T. Amaral-Silva et al., "Validation of Tsallis Entropy In Inter-Modality Neuroimage Registration" (the
@@ -59,37 +59,80 @@ template <typename TFixedImage, typename TMovingImage = TFixedImage, typename TV
           typename TMetricTraits =
             DefaultImageToImageMetricTraitsv4<TFixedImage, TMovingImage, TVirtualImage, TInternalComputationValueType>>
 class ITK_TEMPLATE_EXPORT FastCorrelationImageToImageMetricv4
-  : public TsallisJointHistogramImageToImageMetricv4<TFixedImage, TMovingImage, TVirtualImage,
-                                                     TInternalComputationValueType, TMetricTraits>
+  : public OverlapSamplingImageToImageMetricv4<TFixedImage, TMovingImage, TVirtualImage, TInternalComputationValueType,
+                                               TMetricTraits>
 {
 public:
   ITK_DISALLOW_COPY_AND_MOVE(FastCorrelationImageToImageMetricv4);
 
   using Self = FastCorrelationImageToImageMetricv4;
-  using Superclass = TsallisJointHistogramImageToImageMetricv4<TFixedImage, TMovingImage, TVirtualImage,
-                                                               TInternalComputationValueType, TMetricTraits>;
+  using Superclass = OverlapSamplingImageToImageMetricv4<TFixedImage, TMovingImage, TVirtualImage,
+                                                         TInternalComputationValueType, TMetricTraits>;
   using Pointer = SmartPointer<Self>;
   using ConstPointer = SmartPointer<const Self>;
-  using SampleMoments = typename Superclass::SampleMoments;
+  using typename Superclass::DerivativeType;
+  using typename Superclass::MeasureType;
 
   itkNewMacro(Self);
-  itkTypeMacro(FastCorrelationImageToImageMetricv4, TsallisJointHistogramImageToImageMetricv4);
+  itkTypeMacro(FastCorrelationImageToImageMetricv4, OverlapSamplingImageToImageMetricv4);
 
   /** The correlation coefficient rho of the last evaluation (0 when an image is constant over the overlap). */
   itkGetConstMacro(CorrelationCoefficient, double);
+
+  MeasureType
+  GetValue() const override;
+
+  /** Throw: the measure is computed for its value only. */
+  void
+  GetDerivative(DerivativeType & derivative) const override;
+  void
+  GetValueAndDerivative(MeasureType & value, DerivativeType & derivative) const override;
 
 protected:
   FastCorrelationImageToImageMetricv4() = default;
   ~FastCorrelationImageToImageMetricv4() override = default;
 
-  bool
-  UsesSampleMoments() const override
-  {
-    return true;
-  }
+  using typename Superclass::FastRow;
+  using typename Superclass::GradientSums;
+  using typename Superclass::SamplingGeometry;
 
+  /** Sums over the samples of the overlap, with the fixed value f and the moving value m measured from the middle
+   * of each image's intensity range, which keeps one-pass variances accurate. */
+  struct SampleMoments
+  {
+    SizeValueType count{ 0 };
+    double        f{ 0.0 };
+    double        m{ 0.0 };
+    double        ff{ 0.0 };
+    double        mm{ 0.0 };
+    double        fm{ 0.0 };
+
+    /** Adds one sample (already measured from the centres); count is kept by the caller. */
+    void
+    Add(double fixedValue, double movingValue)
+    {
+      f += fixedValue;
+      m += movingValue;
+      ff += fixedValue * fixedValue;
+      mm += movingValue * movingValue;
+      fm += fixedValue * movingValue;
+    }
+    /** Adds the sums of another set of samples. */
+    void
+    Add(const SampleMoments & other)
+    {
+      count += other.count;
+      f += other.f;
+      m += other.m;
+      ff += other.ff;
+      mm += other.mm;
+      fm += other.fm;
+    }
+  };
+
+  /** rho^2 from the sums (and rho kept for GetCorrelationCoefficient()). */
   double
-  ComputeSimilarityFromMoments(const SampleMoments & s) const override
+  ComputeSimilarityFromMoments(const SampleMoments & s) const
   {
     const auto   n = static_cast<double>(s.count);
     const double sff = s.ff - s.f * s.f / n;
@@ -101,16 +144,6 @@ protected:
     return m_CorrelationCoefficient * m_CorrelationCoefficient;
   }
 
-  // The histogram hooks are not used: UsesSampleMoments() routes every evaluation to the moments.
-  double
-  ComputeSimilarity() const override
-  {
-    return 0.0;
-  }
-  void
-  ComputeSimilarityGradient(std::vector<double> &) const override
-  {}
-
   void
   PrintSelf(std::ostream & os, Indent indent) const override
   {
@@ -119,8 +152,119 @@ protected:
   }
 
 private:
+  /** The sums of one work unit on the fast path: rows clipped, interior samples read without tests. */
+  void
+  AccumulateFast(const SamplingGeometry & geometry, ThreadIdType workUnit, double fixedCentre, double movingCentre,
+                 SampleMoments & moments) const;
+
   mutable double m_CorrelationCoefficient{ 0.0 };
 };
+
+template <typename TFixedImage, typename TMovingImage, typename TVirtualImage, typename TInternalComputationValueType,
+          typename TMetricTraits>
+void
+FastCorrelationImageToImageMetricv4<TFixedImage, TMovingImage, TVirtualImage, TInternalComputationValueType,
+                                    TMetricTraits>::AccumulateFast(const SamplingGeometry & g, ThreadIdType workUnit,
+                                                                   double fixedCentre, double movingCentre,
+                                                                   SampleMoments & moments) const
+{
+  SampleMoments sums;
+  SizeValueType valid = 0;
+  auto          visitRow = [&](const FastRow & r) {
+    auto exactSample = [&](IndexValueType x) {
+      double          frac[Superclass::Dimension];
+      OffsetValueType offset;
+      double          fixedValue;
+      if (r.MovingSample(x, frac, offset) && r.FixedValue(x, fixedValue))
+      {
+        sums.Add(fixedValue - fixedCentre, g.Lerp(frac, offset) - movingCentre);
+        ++valid;
+      }
+    };
+    for (IndexValueType x = r.begin; x < r.innerBegin; ++x)
+    {
+      exactSample(x);
+    }
+    for (IndexValueType x = r.innerBegin; x < r.innerEnd; ++x)
+    {
+      double          frac[Superclass::Dimension];
+      OffsetValueType offset;
+      r.InteriorSample(x, frac, offset);
+      sums.Add(static_cast<double>(r.fixedRow[x * g.fixedStride[0]]) - fixedCentre,
+               g.Lerp(frac, offset) - movingCentre);
+    }
+    valid += static_cast<SizeValueType>(r.innerEnd - r.innerBegin);
+    for (IndexValueType x = r.innerEnd; x < r.end; ++x)
+    {
+      exactSample(x);
+    }
+  };
+  this->VisitRows(g, workUnit, true, visitRow);
+  moments = sums;
+  moments.count = valid;
+}
+
+template <typename TFixedImage, typename TMovingImage, typename TVirtualImage, typename TInternalComputationValueType,
+          typename TMetricTraits>
+auto
+FastCorrelationImageToImageMetricv4<TFixedImage, TMovingImage, TVirtualImage, TInternalComputationValueType,
+                                    TMetricTraits>::GetValue() const -> MeasureType
+{
+  this->VerifyInputsSet();
+  this->VerifyInitialized();
+  SamplingGeometry g;
+  this->PrepareSampling(g, false);
+  // One pass of sums per work unit, added in work-unit order.
+  const double fixedCentre = 0.5 * (this->GetFixedIntensityMinimum() + this->GetFixedIntensityMaximum());
+  const double movingCentre = 0.5 * (this->GetMovingIntensityMinimum() + this->GetMovingIntensityMaximum());
+  std::vector<SampleMoments> moments(g.numberOfWorkUnits);
+  this->ParallelizeWorkUnits(g, [&](ThreadIdType w) {
+    if (g.fast)
+    {
+      AccumulateFast(g, w, fixedCentre, movingCentre, moments[w]);
+      return;
+    }
+    GradientSums sums;
+    auto         visitor = [&](double f, double m) {
+      moments[w].Add(f - fixedCentre, m - movingCentre);
+      return 0.0;
+    };
+    this->VisitSamples(g, w, false, visitor, sums);
+    moments[w].count = sums.validPoints;
+  });
+  SampleMoments total;
+  for (const auto & m : moments)
+  {
+    total.Add(m);
+  }
+  this->m_NumberOfValidPoints = total.count;
+  this->ThrowIfNoOverlap(g, total.count);
+  const double similarity = this->ComputeSimilarityFromMoments(total);
+  this->m_Value = -similarity;
+  return static_cast<MeasureType>(-similarity);
+}
+
+template <typename TFixedImage, typename TMovingImage, typename TVirtualImage, typename TInternalComputationValueType,
+          typename TMetricTraits>
+void
+FastCorrelationImageToImageMetricv4<TFixedImage, TMovingImage, TVirtualImage, TInternalComputationValueType,
+                                    TMetricTraits>::GetDerivative(DerivativeType &) const
+{
+  this->VerifyInputsSet();
+  itkExceptionMacro("This measure is computed for its value only (use it with a value-only optimiser such as "
+                    "HillClimbingOptimizerv4): it has no derivative.");
+}
+
+template <typename TFixedImage, typename TMovingImage, typename TVirtualImage, typename TInternalComputationValueType,
+          typename TMetricTraits>
+void
+FastCorrelationImageToImageMetricv4<TFixedImage, TMovingImage, TVirtualImage, TInternalComputationValueType,
+                                    TMetricTraits>::GetValueAndDerivative(MeasureType &    value,
+                                                                          DerivativeType & derivative) const
+{
+  value = NumericTraits<MeasureType>::max();
+  this->GetDerivative(derivative);
+}
 } // end namespace itk
 
 #endif

@@ -86,54 +86,15 @@ protected:
   double
   ComputeSimilarity() const override
   {
-    const double sA = this->GetFixedEntropy();
-    const double sB = this->GetMovingEntropy();
-    const double sAB = this->GetJointEntropy();
-    switch (m_Normalization)
-    {
-      case NormalizationEnum::EntropyRatio:
-        return sAB > 0.0 ? (sA + sB) / sAB : 1.0;
-      case NormalizationEnum::OnePlusMutualInformationOverJointEntropy:
-        return sAB > 0.0 ? 1.0 + this->GetMutualInformation(m_MutualInformationDefinition) / sAB : 1.0;
-      case NormalizationEnum::EntropyCorrelationCoefficient:
-        return sA + sB > 0.0 ? 2.0 * this->GetMutualInformation(m_MutualInformationDefinition) / (sA + sB) : 0.0;
-    }
-    return 0.0;
+    return this->GetInformationMeasures().GetNormalizedMutualInformation(m_Normalization,
+                                                                         m_MutualInformationDefinition);
   }
 
   void
   ComputeSimilarityGradient(std::vector<double> & gradient) const override
   {
-    const double sA = this->GetFixedEntropy();
-    const double sB = this->GetMovingEntropy();
-    const double sAB = this->GetJointEntropy();
-    switch (m_Normalization)
-    {
-      case NormalizationEnum::EntropyRatio:
-        if (sAB > 0.0)
-        {
-          // d[(sA + sB)/sAB] = (dsA + dsB)/sAB - (sA + sB)/sAB^2 dsAB
-          this->AddEntropyGradient(1.0 / sAB, 1.0 / sAB, -(sA + sB) / (sAB * sAB), gradient);
-        }
-        return;
-      case NormalizationEnum::OnePlusMutualInformationOverJointEntropy:
-        if (sAB > 0.0)
-        {
-          const double mi = this->GetMutualInformation(m_MutualInformationDefinition);
-          this->AddMutualInformationGradient(m_MutualInformationDefinition, 1.0 / sAB, gradient);
-          this->AddEntropyGradient(0.0, 0.0, -mi / (sAB * sAB), gradient);
-        }
-        return;
-      case NormalizationEnum::EntropyCorrelationCoefficient:
-        if (sA + sB > 0.0)
-        {
-          const double mi = this->GetMutualInformation(m_MutualInformationDefinition);
-          const double sum = sA + sB;
-          this->AddMutualInformationGradient(m_MutualInformationDefinition, 2.0 / sum, gradient);
-          this->AddEntropyGradient(-2.0 * mi / (sum * sum), -2.0 * mi / (sum * sum), 0.0, gradient);
-        }
-        return;
-    }
+    this->GetInformationMeasures().AddNormalizedMutualInformationGradient(
+      m_Normalization, m_MutualInformationDefinition, gradient);
   }
 
   void

@@ -1,8 +1,18 @@
 set(TsallisRegistration_SRCS
   itkTsallisEntropy.cxx
+  itkTsallisInformationMeasures.cxx
+  itkTsallisNearestBinKernel.cxx
   itkHalfCircleOverlapModel.cxx
   itkTsallisMetricv4Enums.cxx
   )
+
+# The AVX2 nearest-bin kernel must round exactly as the scalar kernel: no contraction of a * b + c into a fused
+# multiply-add, whatever flags the build adds (-march=native, for example, enables FMA).
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-ffp-contract=off TsallisRegistration_HAVE_FP_CONTRACT_OFF)
+if(TsallisRegistration_HAVE_FP_CONTRACT_OFF)
+  set_source_files_properties(itkTsallisNearestBinKernel.cxx PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+endif()
 
 if(COMMAND itk_module_add_library)
   itk_module_add_library(TsallisRegistration ${TsallisRegistration_SRCS})

@@ -19,6 +19,7 @@
 
 #include "itkMacro.h"
 #include "itkTsallisEntropy.h"
+#include "itkTsallisInformationMeasures.h"
 
 #include <algorithm>
 #include <cmath>
@@ -278,32 +279,40 @@ HalfCircleOverlapModel::ComputeMeasuresFromAreas(const JointAreas & areas, doubl
   {
     itkGenericExceptionMacro("HalfCircleOverlapModel: the overlap area must be positive, got " << total << '.');
   }
-  const double marginalA[2] = { joint[0] + joint[1], joint[2] + joint[3] };
-  const double marginalB[2] = { joint[0] + joint[2], joint[1] + joint[3] };
+  // The 2 x 2 histogram (object / background in A, then in B), measured with Shannon entropies and with index q.
+  TsallisInformationMeasures histogram;
+  histogram.Reset(2, 2);
+  std::copy(joint, joint + 4, histogram.GetModifiableJointHistogram().begin());
 
+  using Definition = TsallisInformationMeasures::MutualInformationDefinitionEnum;
+  using Normalization = TsallisInformationMeasures::NormalizationEnum;
   Measures m;
   m.Q = q;
-  m.EntropyA = TsallisEntropy::FromWeights(marginalA, 2, total, 1.0);
-  m.EntropyB = TsallisEntropy::FromWeights(marginalB, 2, total, 1.0);
-  m.JointEntropy = TsallisEntropy::FromWeights(joint, 4, total, 1.0);
-  m.MutualInformation = m.EntropyA + m.EntropyB - m.JointEntropy;
+  histogram.Update(total, 1.0);
+  m.EntropyA = histogram.GetFixedEntropy();
+  m.EntropyB = histogram.GetMovingEntropy();
+  m.JointEntropy = histogram.GetJointEntropy();
+  m.MutualInformation = histogram.GetMutualInformation(Definition::Additive);
   if (m.JointEntropy > 0.0)
   {
-    m.NormalizedMutualInformation = (m.EntropyA + m.EntropyB) / m.JointEntropy;
+    m.NormalizedMutualInformation =
+      histogram.GetNormalizedMutualInformation(Normalization::EntropyRatio, Definition::Additive);
   }
   if (m.EntropyA + m.EntropyB > 0.0)
   {
-    m.EntropyCorrelationCoefficient = 2.0 * m.MutualInformation / (m.EntropyA + m.EntropyB);
+    m.EntropyCorrelationCoefficient =
+      histogram.GetNormalizedMutualInformation(Normalization::EntropyCorrelationCoefficient, Definition::Additive);
   }
 
-  m.TsallisEntropyA = TsallisEntropy::FromWeights(marginalA, 2, total, q);
-  m.TsallisEntropyB = TsallisEntropy::FromWeights(marginalB, 2, total, q);
-  m.TsallisJointEntropy = TsallisEntropy::FromWeights(joint, 4, total, q);
-  m.TsallisMutualInformation =
-    TsallisEntropy::PseudoAdditiveSum(m.TsallisEntropyA, m.TsallisEntropyB, q) - m.TsallisJointEntropy;
+  histogram.Update(total, q);
+  m.TsallisEntropyA = histogram.GetFixedEntropy();
+  m.TsallisEntropyB = histogram.GetMovingEntropy();
+  m.TsallisJointEntropy = histogram.GetJointEntropy();
+  m.TsallisMutualInformation = histogram.GetMutualInformation(Definition::PseudoAdditive);
   if (m.TsallisJointEntropy > 0.0)
   {
-    m.NormalizedTsallisMutualInformation = (m.TsallisEntropyA + m.TsallisEntropyB) / m.TsallisJointEntropy;
+    m.NormalizedTsallisMutualInformation =
+      histogram.GetNormalizedMutualInformation(Normalization::EntropyRatio, Definition::PseudoAdditive);
   }
   return m;
 }

@@ -18,6 +18,7 @@
 #include "itkTsallisEntropy.h"
 
 #include "itkMacro.h"
+#include "itkTsallisInformationMeasures.h"
 
 #include <gtest/gtest.h>
 
@@ -186,4 +187,135 @@ TEST(TsallisEntropy, InvalidEntropicIndexThrows)
   EXPECT_NO_THROW(itk::TsallisEntropy::VerifyEntropicIndex(1e-3));
   const std::vector<double> p{ 1.0 };
   EXPECT_THROW(itk::TsallisEntropy::FromWeights(p.data(), 1, 0.0, 1.0), itk::ExceptionObject);
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// TsallisInformationMeasures: closed forms of 2 x 2 histograms, and the histogram gradient of every measure against
+// finite differences that keep the total fixed.
+namespace
+{
+using Measures = itk::TsallisInformationMeasures;
+using Definition = Measures::MutualInformationDefinitionEnum;
+using Normalization = Measures::NormalizationEnum;
+
+Measures
+MakeMeasures(const std::vector<double> & joint, itk::SizeValueType fixedBins, itk::SizeValueType movingBins, double q)
+{
+  Measures m;
+  m.Reset(fixedBins, movingBins);
+  m.GetModifiableJointHistogram() = joint;
+  double total = 0.0;
+  for (double v : joint)
+  {
+    total += v;
+  }
+  m.Update(total, q);
+  return m;
+}
+} // namespace
+
+TEST(TsallisInformationMeasures, IndependentAndIdenticalTwoByTwoHistograms)
+{
+  for (double q : { 0.7, 1.0, 1.3 })
+  {
+    const double s = q == 1.0 ? std::log(2.0) : (1.0 - 2.0 * std::pow(0.5, q)) / (q - 1.0); // S_q(1/2, 1/2)
+    // Independent uniform A and B: p = 1/4 everywhere; S_AB = S_q of four equal cells.
+    const double sAB = q == 1.0 ? std::log(4.0) : (1.0 - 4.0 * std::pow(0.25, q)) / (q - 1.0);
+    const auto   independent = MakeMeasures({ 3.0, 3.0, 3.0, 3.0 }, 2, 2, q);
+    EXPECT_NEAR(independent.GetFixedEntropy(), s, 1e-14);
+    EXPECT_NEAR(independent.GetMovingEntropy(), s, 1e-14);
+    EXPECT_NEAR(independent.GetJointEntropy(), sAB, 1e-14);
+    EXPECT_NEAR(independent.GetMutualInformation(Definition::PseudoAdditive), 0.0, 1e-14); // pseudo-additivity
+    EXPECT_NEAR(independent.GetMutualInformation(Definition::RelativeEntropy), 0.0, 1e-14);
+    EXPECT_NEAR(independent.GetMutualInformation(Definition::Additive), 2.0 * s - sAB, 1e-14);
+    EXPECT_NEAR(independent.GetNormalizedMutualInformation(Normalization::EntropyRatio, Definition::PseudoAdditive),
+                2.0 * s / sAB,
+                1e-14);
+
+    // A = B: the joint entropy is each marginal's, MI_q = 2 S + (1 - q) S^2 - S, NMI = 2, ECC = MI_q / S.
+    const auto   identical = MakeMeasures({ 5.0, 0.0, 0.0, 5.0 }, 2, 2, q);
+    const double mi = s + (1.0 - q) * s * s;
+    EXPECT_NEAR(identical.GetJointEntropy(), s, 1e-14);
+    EXPECT_NEAR(identical.GetMutualInformation(Definition::PseudoAdditive), mi, 1e-14);
+    EXPECT_NEAR(
+      identical.GetNormalizedMutualInformation(Normalization::EntropyRatio, Definition::PseudoAdditive), 2.0, 1e-14);
+    EXPECT_NEAR(identical.GetNormalizedMutualInformation(Normalization::EntropyCorrelationCoefficient,
+                                                         Definition::PseudoAdditive),
+                mi / s,
+                1e-14);
+    EXPECT_NEAR(identical.GetNormalizedMutualInformation(Normalization::OnePlusMutualInformationOverJointEntropy,
+                                                         Definition::PseudoAdditive),
+                1.0 + mi / s,
+                1e-14);
+  }
+  // One occupied cell: all entropies are zero and the normalisations take their documented values.
+  const auto single = MakeMeasures({ 0.0, 7.0, 0.0, 0.0 }, 2, 2, 1.2);
+  EXPECT_EQ(single.GetJointEntropy(), 0.0);
+  EXPECT_EQ(single.GetNormalizedMutualInformation(Normalization::EntropyRatio, Definition::PseudoAdditive), 1.0);
+  EXPECT_EQ(
+    single.GetNormalizedMutualInformation(Normalization::EntropyCorrelationCoefficient, Definition::PseudoAdditive),
+    0.0);
+}
+
+TEST(TsallisInformationMeasures, GradientsMatchFiniteDifferences)
+{
+  // A 3 x 4 histogram with every cell occupied (the gradient is that of the occupied cells).
+  const std::vector<double> joint = { 5.0, 1.0, 2.5, 0.7, 0.3, 4.0, 1.1, 2.0, 1.7, 0.9, 3.3, 0.4 };
+  double                    total = 0.0;
+  for (double v : joint)
+  {
+    total += v;
+  }
+  const Normalization normalizations[] = { Normalization::EntropyRatio,
+                                           Normalization::OnePlusMutualInformationOverJointEntropy,
+                                           Normalization::EntropyCorrelationCoefficient };
+  const Definition    definitions[] = { Definition::PseudoAdditive, Definition::Additive, Definition::RelativeEntropy };
+  for (double q : { 0.8, 1.0, 1.5 })
+  {
+    for (int measure = 0; measure < 12; ++measure)
+    {
+      const bool          isMI = measure < 3;
+      const Definition    definition = definitions[measure % 3];
+      const Normalization normalization = normalizations[isMI ? 0 : (measure - 3) / 3];
+      auto                value = [&](const std::vector<double> & h) {
+        const auto m = MakeMeasures(h, 3, 4, q);
+        return isMI ? m.GetMutualInformation(definition) : m.GetNormalizedMutualInformation(normalization, definition);
+      };
+      const auto          m = MakeMeasures(joint, 3, 4, q);
+      std::vector<double> gradient(joint.size(), 0.0);
+      if (isMI)
+      {
+        m.AddMutualInformationGradient(definition, 1.0, gradient);
+      }
+      else
+      {
+        m.AddNormalizedMutualInformationGradient(normalization, definition, gradient);
+      }
+      // Moving weight w from cell j to cell i keeps the total: dF/dw = (g_i - g_j) / N in terms of p = n / N.
+      const double w = 1e-6 * total;
+      for (std::size_t i = 0; i < joint.size(); ++i)
+      {
+        const std::size_t j = (i + 5) % joint.size();
+        auto              plus = joint;
+        auto              minus = joint;
+        plus[i] += w;
+        plus[j] -= w;
+        minus[i] -= w;
+        minus[j] += w;
+        const double numeric = (value(plus) - value(minus)) / (2.0 * w / total);
+        EXPECT_NEAR(gradient[i] - gradient[j], numeric, 1e-6 * (1.0 + std::abs(numeric)))
+          << "q " << q << " measure " << measure << " cells " << i << ", " << j;
+      }
+    }
+  }
+}
+
+TEST(TsallisInformationMeasures, RefusesAnEmptyHistogramAndABadIndex)
+{
+  Measures m;
+  m.Reset(2, 2);
+  EXPECT_THROW(m.Update(0.0, 1.0), itk::ExceptionObject);
+  EXPECT_THROW(m.Update(1.0, 0.0), itk::ExceptionObject);
+  m.GetModifiableJointHistogram().resize(3);
+  EXPECT_THROW(m.Update(1.0, 1.0), itk::ExceptionObject);
 }

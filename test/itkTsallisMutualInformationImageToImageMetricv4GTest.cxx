@@ -599,6 +599,96 @@ TEST(TsallisMetric, NearestBinValueIsIdenticalForAnyNumberOfWorkUnits)
   }
 }
 
+// The AVX2 nearest-bin kernel and the scalar kernel count the same histogram, cell for cell, for rotations,
+// shears and shifts that leave part of each row outside the moving image (rows of every length modulo 4), in 3D and
+// 2D, whether the kernel is switched off by the metric option or by the environment.
+TEST(TsallisMetric, VectorAndScalarKernelsCountTheSameHistogram)
+{
+  if (!NMIMetric3D::IsSIMDAvailable())
+  {
+    GTEST_SKIP() << "this processor has no AVX2 (or TSALLIS_REGISTRATION_SIMD=0): only the scalar kernel runs";
+  }
+  auto         fixed = SmoothImage3D(31, 21); // rows of 31 samples: interior lengths of every residue modulo 4 occur
+  auto         moving = SmoothImage3D(29, 22, 1.1);
+  const double poses[][6] = { { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 },
+                              { 0.05, -0.03, 0.2, 1.3, -0.7, 0.4 },
+                              { 0.3, 0.2, -0.6, 4.1, 2.2, -3.3 },
+                              { 0.0, 0.0, 1.2, 9.5, 0.0, 0.0 },
+                              { -0.4, 0.7, 0.1, -6.0, 5.0, 2.0 } };
+  for (const auto & pose : poses)
+  {
+    auto euler = MakeEuler(fixed, pose[0], pose[1], pose[2], pose[3], pose[4], pose[5]);
+    for (double q : { 1.0, 1.3 })
+    {
+      auto vector = MakeMetric<NMIMetric3D>(fixed, moving, euler, q, 24);
+      auto scalar = MakeMetric<NMIMetric3D>(fixed, moving, euler, q, 24);
+      scalar->UseSIMDOff();
+      const double v = vector->GetValue();
+      EXPECT_EQ(v, scalar->GetValue());
+      EXPECT_TRUE(vector->GetUsedSIMD());
+      EXPECT_FALSE(scalar->GetUsedSIMD());
+      EXPECT_EQ(vector->GetJointHistogram(), scalar->GetJointHistogram());
+      EXPECT_EQ(vector->GetNumberOfValidPoints(), scalar->GetNumberOfValidPoints());
+      // And both agree with the general path (a full mask sends the evaluation there), which maps every point
+      // through the transform: up to the few samples that rounding puts on the other side of a bin edge.
+      auto general = MakeMetric<NMIMetric3D>(fixed, moving, euler, q, 24);
+      general->SetFixedImageMask(FullMask(fixed));
+      general->Initialize();
+      general->GetValue();
+      EXPECT_FALSE(general->GetUsedFastPath());
+      double difference = 0.0;
+      for (std::size_t i = 0; i < general->GetJointHistogram().size(); ++i)
+      {
+        difference += std::abs(vector->GetJointHistogram()[i] - general->GetJointHistogram()[i]);
+      }
+      const auto n = static_cast<double>(general->GetNumberOfValidPoints());
+      EXPECT_GT(n, 1000.0);
+      EXPECT_LE(difference, 1e-3 * n);
+      EXPECT_LE(std::abs(static_cast<double>(vector->GetNumberOfValidPoints()) - n), 1e-3 * n);
+    }
+  }
+
+  using Metric2D = itk::TsallisMutualInformationImageToImageMetricv4<Image2D>;
+  for (unsigned int width : { 41u, 42u, 43u, 44u })
+  {
+    Image2D::SizeType size2 = { { width, 35 } };
+    auto              fixed2 = RandomImage<Image2D>(size2, 31, 0.9);
+    auto              moving2 = RandomImage<Image2D>(size2, 32, 0.8);
+    auto              euler2 = itk::Euler2DTransform<double>::New();
+    euler2->SetAngle(0.37);
+    itk::Euler2DTransform<double>::OutputVectorType t;
+    t[0] = 2.25;
+    t[1] = -1.5;
+    euler2->SetTranslation(t);
+    std::vector<double> histograms[2];
+    for (int simd = 0; simd < 2; ++simd)
+    {
+      auto metric = Metric2D::New();
+      metric->SetFixedImage(fixed2);
+      metric->SetMovingImage(moving2);
+      metric->SetMovingTransform(euler2);
+      metric->SetNumberOfHistogramBins(16);
+      metric->SetUseSIMD(simd == 1);
+      metric->Initialize();
+      metric->GetValue();
+      EXPECT_EQ(metric->GetUsedSIMD(), simd == 1);
+      histograms[simd] = metric->GetJointHistogram();
+    }
+    EXPECT_EQ(histograms[0], histograms[1]) << "width " << width;
+  }
+
+  // The environment switch selects the scalar kernel for every metric.
+  auto         euler = MakeEuler(fixed, 0.05, -0.03, 0.2, 1.3, -0.7, 0.4);
+  auto         metric = MakeMetric<NMIMetric3D>(fixed, moving, euler, 1.0, 24);
+  const double withVector = metric->GetValue();
+  ASSERT_EQ(setenv("TSALLIS_REGISTRATION_SIMD", "0", 1), 0);
+  EXPECT_FALSE(NMIMetric3D::IsSIMDAvailable());
+  EXPECT_EQ(metric->GetValue(), withVector);
+  EXPECT_FALSE(metric->GetUsedSIMD());
+  unsetenv("TSALLIS_REGISTRATION_SIMD");
+  EXPECT_TRUE(NMIMetric3D::IsSIMDAvailable());
+}
+
 // ---------------------------------------------------------------------------------------------------------------
 namespace
 {

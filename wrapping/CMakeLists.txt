@@ -1,4 +1,6 @@
 itk_wrap_module(TsallisRegistration)
+  # Base classes before their subclasses (the other .wrap files follow in alphabetical order).
+  set(WRAPPER_SUBMODULE_ORDER itkOverlapSamplingImageToImageMetricv4 itkTsallisJointHistogramImageToImageMetricv4)
   itk_auto_load_submodules()
 itk_end_wrap_module()
 
