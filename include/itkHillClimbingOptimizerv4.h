@@ -20,8 +20,11 @@
 
 #include "itkObjectToObjectOptimizerBase.h"
 
+#include <cstdint>
+#include <map>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace itk
 {
@@ -173,8 +176,22 @@ public:
    * optimisation has stopped for STEP_TOO_SMALL). */
   itkGetConstMacro(CurrentStepLength, InternalComputationValueType);
 
-  /** Number of metric evaluations (GetValue() calls) since the last StartOptimization(). */
+  /** Number of metric values the search used since the last StartOptimization() (one per neighbour, plus the
+   * starting value): GetValue() calls, plus the values reused (GetNumberOfReusedMetricValues()). */
   itkGetConstMacro(NumberOfMetricEvaluations, SizeValueType);
+
+  /** Reuse the value of a position already evaluated since the last StartOptimization() (the same parameters,
+   * bit for bit) instead of calling GetValue() again. After a move along \f$+\mathbf{e}_k\f$ the neighbour along
+   * \f$-\mathbf{e}_k\f$ is usually the previous position. The search, its path and its result are the same as
+   * without reuse for any metric whose value depends only on its parameters (every metric of ITK's v4
+   * registration with a fixed sampling, and this module's); default false, so that each value is one GetValue()
+   * call, as for ITK's optimisers. MultiResolutionHillClimbingRegistration turns it on. */
+  itkSetMacro(ReuseMetricValues, bool);
+  itkGetConstMacro(ReuseMetricValues, bool);
+  itkBooleanMacro(ReuseMetricValues);
+
+  /** Number of values taken from earlier evaluations since the last StartOptimization() (0 without reuse). */
+  itkGetConstMacro(NumberOfReusedMetricValues, SizeValueType);
 
   /** Number of iterations that moved to a better neighbour since the last StartOptimization(). */
   itkGetConstMacro(NumberOfAcceptedMoves, SizeValueType);
@@ -213,7 +230,8 @@ protected:
   void
   Stop(StopConditionType condition, const std::string & description);
 
-  /** Evaluate the metric at \c parameters (leaves the metric there) and count the evaluation. */
+  /** The metric value at \c parameters, counted: a GetValue() call (which leaves the metric there), or, with
+   * ReuseMetricValues, the value of an earlier evaluation at exactly these parameters. */
   MeasureType
   EvaluateAt(ParametersType & parameters);
 
@@ -227,6 +245,10 @@ protected:
   SizeValueType                m_NumberOfAcceptedMoves;
   SizeValueType                m_NumberOfStepReductions;
   SizeValueType                m_NumberOfSearchedParameters;
+
+  bool                                              m_ReuseMetricValues{ false };
+  SizeValueType                                     m_NumberOfReusedMetricValues{ 0 };
+  std::map<std::vector<std::uint64_t>, MeasureType> m_EvaluatedValues; // bit patterns of the parameters -> value
 
   bool                         m_Stop;
   StopConditionType            m_StopCondition;

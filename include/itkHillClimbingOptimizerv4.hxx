@@ -23,6 +23,7 @@
 #include "itkMath.h"
 
 #include <cmath>
+#include <cstring>
 #include <initializer_list>
 #include <limits>
 
@@ -129,6 +130,8 @@ HillClimbingOptimizerv4Template<TInternalComputationValueType>::StartOptimizatio
 
   this->m_CurrentIteration = 0;
   this->m_NumberOfMetricEvaluations = 0;
+  this->m_NumberOfReusedMetricValues = 0;
+  this->m_EvaluatedValues.clear();
   this->m_NumberOfAcceptedMoves = 0;
   this->m_NumberOfStepReductions = 0;
   this->m_CurrentStepLength = this->m_InitialStepLength;
@@ -320,9 +323,30 @@ template <typename TInternalComputationValueType>
 auto
 HillClimbingOptimizerv4Template<TInternalComputationValueType>::EvaluateAt(ParametersType & parameters) -> MeasureType
 {
-  this->m_Metric->SetParameters(parameters);
   ++this->m_NumberOfMetricEvaluations;
-  return this->m_Metric->GetValue();
+  std::vector<std::uint64_t> key;
+  if (this->m_ReuseMetricValues)
+  {
+    key.resize(parameters.Size());
+    for (SizeValueType k = 0; k < parameters.Size(); ++k)
+    {
+      const double value = parameters[k];
+      std::memcpy(&key[k], &value, sizeof(value));
+    }
+    const auto found = this->m_EvaluatedValues.find(key);
+    if (found != this->m_EvaluatedValues.end())
+    {
+      ++this->m_NumberOfReusedMetricValues;
+      return found->second;
+    }
+  }
+  this->m_Metric->SetParameters(parameters);
+  const MeasureType value = this->m_Metric->GetValue();
+  if (this->m_ReuseMetricValues)
+  {
+    this->m_EvaluatedValues.emplace(std::move(key), value);
+  }
+  return value;
 }
 
 
@@ -338,6 +362,8 @@ HillClimbingOptimizerv4Template<TInternalComputationValueType>::PrintSelf(std::o
   os << indent << "MaximumNumberOfMetricEvaluations: " << this->m_MaximumNumberOfMetricEvaluations << std::endl;
   os << indent << "CurrentStepLength: " << this->m_CurrentStepLength << std::endl;
   os << indent << "NumberOfMetricEvaluations: " << this->m_NumberOfMetricEvaluations << std::endl;
+  os << indent << "ReuseMetricValues: " << (this->m_ReuseMetricValues ? "true" : "false") << std::endl;
+  os << indent << "NumberOfReusedMetricValues: " << this->m_NumberOfReusedMetricValues << std::endl;
   os << indent << "NumberOfAcceptedMoves: " << this->m_NumberOfAcceptedMoves << std::endl;
   os << indent << "NumberOfStepReductions: " << this->m_NumberOfStepReductions << std::endl;
   os << indent << "NumberOfSearchedParameters: " << this->m_NumberOfSearchedParameters << std::endl;

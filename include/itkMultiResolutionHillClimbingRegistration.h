@@ -141,6 +141,7 @@ public:
     double                    minimumStepLength{ 0.0 };  ///< mm
     double                    finalValue{ 0.0 };         ///< optimiser's value at the end of the level
     SizeValueType             metricEvaluations{ 0 };
+    SizeValueType             reusedMetricValues{ 0 }; ///< of metricEvaluations, values reused, not evaluated
     SizeValueType             iterations{ 0 };
     double                    seconds{ 0.0 };
     std::string               stopCondition;
@@ -221,8 +222,13 @@ public:
    * entropies a metric reports after GetValue() belong to the final transform). */
   itkGetConstMacro(FinalMetricValue, double);
 
-  /** After Update(): metric evaluations of all levels (the final extra evaluation not included). */
+  /** After Update(): metric values used by all levels (the final extra evaluation not included). */
   itkGetConstMacro(NumberOfMetricEvaluations, SizeValueType);
+
+  /** After Update(): of GetNumberOfMetricEvaluations(), the values the hill climber reused from an earlier
+   * evaluation at the same parameters (HillClimbingOptimizerv4::SetReuseMetricValues(), on for the default
+   * optimiser) instead of evaluating the metric; the path and the result do not change. */
+  itkGetConstMacro(NumberOfReusedMetricValues, SizeValueType);
 
   const std::vector<LevelReport> &
   GetLevelReports() const
@@ -290,6 +296,7 @@ private:
   double                             m_LevelStartTime{ 0.0 };
   double                             m_FinalMetricValue{ 0.0 };
   SizeValueType                      m_NumberOfMetricEvaluations{ 0 };
+  SizeValueType                      m_NumberOfReusedMetricValues{ 0 };
 };
 } // namespace itk
 

@@ -67,6 +67,8 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::MultiResolut
 {
   auto optimizer = HillClimbingOptimizerType::New();
   optimizer->SetStepReductionFactor(0.5);
+  // The metric's value depends only on the transform within a level: the revisited neighbours need no evaluation.
+  optimizer->SetReuseMetricValues(true);
   m_Optimizer = optimizer;
 }
 
@@ -308,6 +310,10 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::EndLevel()
   report.seconds = MultiResolutionHillClimbingRegistrationDetail::Seconds() - m_LevelStartTime;
   report.finalValue = m_Optimizer->GetCurrentMetricValue();
   report.metricEvaluations = this->OptimizerEvaluations();
+  if (const auto * hill = dynamic_cast<const HillClimbingOptimizerType *>(m_Optimizer.GetPointer()))
+  {
+    report.reusedMetricValues = hill->GetNumberOfReusedMetricValues();
+  }
   report.iterations = m_Optimizer->GetCurrentIteration();
   report.stopCondition = m_Optimizer->GetStopConditionDescription();
   if (report.stopCondition.empty())
@@ -316,6 +322,7 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::EndLevel()
   }
   report.parameters = m_Transform->GetParameters();
   m_NumberOfMetricEvaluations += report.metricEvaluations;
+  m_NumberOfReusedMetricValues += report.reusedMetricValues;
   this->InvokeEvent(IterationEvent());
 }
 
@@ -366,6 +373,7 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Update()
   this->InvokeEvent(StartEvent());
   m_LevelReports.clear();
   m_NumberOfMetricEvaluations = 0;
+  m_NumberOfReusedMetricValues = 0;
 
   // 1. Pre-processing.
   auto castFixed = CastImageFilter<FixedImageType, InternalImageType>::New();
@@ -464,6 +472,7 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::PrintSelf(st
   os << indent << "LevelStartTime: " << m_LevelStartTime << std::endl;
   os << indent << "FinalMetricValue: " << m_FinalMetricValue << std::endl;
   os << indent << "NumberOfMetricEvaluations: " << m_NumberOfMetricEvaluations << std::endl;
+  os << indent << "NumberOfReusedMetricValues: " << m_NumberOfReusedMetricValues << std::endl;
 }
 } // namespace itk
 

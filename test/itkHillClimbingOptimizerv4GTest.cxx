@@ -173,6 +173,7 @@ private:
 };
 
 using OptimizerType = itk::HillClimbingOptimizerv4;
+using ParametersTypeForTest = OptimizerType::ParametersType;
 using StopCondition = itk::StopConditionObjectToObjectOptimizerEnum;
 
 bool
@@ -230,6 +231,61 @@ TEST(HillClimbingOptimizerv4, ShiftedQuadraticBowlIn6D)
 TEST(HillClimbingOptimizerv4, AnisotropicBowlWithScales)
 {
   CheckBowlMinimum({ 0.3, -2.7, 12.5, 0.07, -7.3, 1.05 }, { 100, 1, 0.01, 25, 4, 1 }, { 400, 1, 0.25, 1e4, 1, 16 });
+}
+
+// Reusing the values of revisited positions changes neither the path nor the result, only the number of GetValue()
+// calls: with dyadic steps and unit scales every accepted move returns to the previous position along one axis, so
+// at least one value per move is reused, and no position is ever evaluated twice.
+TEST(HillClimbingOptimizerv4, ReusedValuesLeaveThePathUnchanged)
+{
+  std::vector<ParametersTypeForTest> positions[2];
+  std::vector<double>                finalParameters[2];
+  itk::SizeValueType                 evaluations[2];
+  itk::SizeValueType                 calls[2];
+  itk::SizeValueType                 reused[2];
+  itk::SizeValueType                 moves[2];
+  for (int reuse = 0; reuse < 2; ++reuse)
+  {
+    auto metric = AnalyticMetric::New();
+    metric->SetBowl({ 3.1, -2.7, 0.45, 10.2, -7.3, 1.05 }, { 1, 2, 1, 0.5, 1, 3 });
+    metric->SetRipple(0.3, 2.0);
+    auto optimizer = OptimizerType::New();
+    optimizer->SetMetric(metric);
+    optimizer->SetInitialStepLength(4.0);
+    optimizer->SetMinimumStepLength(4.0 / 256.0);
+    OptimizerType::ScalesType scales(6);
+    scales.Fill(1.0);
+    optimizer->SetScales(scales);
+    optimizer->SetReuseMetricValues(reuse == 1);
+    optimizer->AddObserver(itk::IterationEvent(), [&, reuse](const itk::EventObject &) {
+      positions[reuse].push_back(metric->GetParameters());
+    });
+    optimizer->StartOptimization();
+    finalParameters[reuse].assign(metric->GetParameters().begin(), metric->GetParameters().end());
+    evaluations[reuse] = optimizer->GetNumberOfMetricEvaluations();
+    calls[reuse] = metric->m_Log.size();
+    reused[reuse] = optimizer->GetNumberOfReusedMetricValues();
+    moves[reuse] = optimizer->GetNumberOfAcceptedMoves();
+    if (reuse == 1)
+    {
+      for (std::size_t i = 0; i < metric->m_Log.size(); ++i)
+      {
+        for (std::size_t j = 0; j < i; ++j)
+        {
+          EXPECT_NE(metric->m_Log[i], metric->m_Log[j]) << "position evaluated twice: calls " << j << " and " << i;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(positions[0], positions[1]); // the same position after every iteration
+  EXPECT_EQ(finalParameters[0], finalParameters[1]);
+  EXPECT_EQ(evaluations[0], evaluations[1]);
+  EXPECT_EQ(moves[0], moves[1]);
+  EXPECT_GT(moves[1], 10u);
+  EXPECT_EQ(reused[0], 0u);
+  EXPECT_EQ(calls[0], evaluations[0]);
+  EXPECT_GE(reused[1], moves[1]);
+  EXPECT_EQ(calls[1], evaluations[1] - reused[1]);
 }
 
 TEST(HillClimbingOptimizerv4, NeverAcceptsAWorseValue)

@@ -75,6 +75,7 @@ ToJson(const tsallis::RegistrationResult & r, const std::string & fixedPath, con
   }
   json.Set("matrix_fixed_to_moving", matrix);
   json.Set("metric_evaluations", static_cast<unsigned long long>(r.metricEvaluations));
+  json.Set("metric_values_reused", static_cast<unsigned long long>(r.reusedMetricValues));
   json.Set("seconds", r.seconds);
   auto levels = tsallis::Json::Array();
   for (const auto & l : r.levels)
@@ -87,6 +88,7 @@ ToJson(const tsallis::RegistrationResult & r, const std::string & fixedPath, con
                   .Set("minimum_step_mm", l.minimumStepLength)
                   .Set("value", l.value)
                   .Set("metric_evaluations", static_cast<unsigned long long>(l.metricEvaluations))
+                  .Set("metric_values_reused", static_cast<unsigned long long>(l.reusedMetricValues))
                   .Set("iterations", static_cast<unsigned long long>(l.iterations))
                   .Set("seconds", l.seconds)
                   .Set("stop_condition", l.stopCondition)

@@ -160,6 +160,7 @@ RegisterImages(const itk::Image<float, VDimension> * fixed, const itk::Image<flo
     s.minimumStepLength = r.minimumStepLength;
     s.value = r.finalValue;
     s.metricEvaluations = r.metricEvaluations;
+    s.reusedMetricValues = r.reusedMetricValues;
     s.iterations = r.iterations;
     s.seconds = r.seconds;
     s.stopCondition = r.stopCondition;
@@ -216,6 +217,7 @@ RegisterImages(const itk::Image<float, VDimension> * fixed, const itk::Image<flo
   }
   result.homogeneousMatrix[VDimension][VDimension] = 1.0;
   result.metricEvaluations = registration->GetNumberOfMetricEvaluations();
+  result.reusedMetricValues = registration->GetNumberOfReusedMetricValues();
   for (const auto & r : registration->GetLevelReports())
   {
     result.levels.push_back(toSummary(r));

@@ -40,6 +40,7 @@ struct RegistrationLevelSummary
   double              minimumStepLength{ 0.0 };  ///< mm
   double              value{ 0.0 };              ///< metric value (minus the similarity) at the level's end
   std::size_t         metricEvaluations{ 0 };
+  std::size_t         reusedMetricValues{ 0 }; ///< of metricEvaluations, reused from an earlier evaluation
   std::size_t         iterations{ 0 };
   double              seconds{ 0.0 };
   std::string         stopCondition;
@@ -87,6 +88,7 @@ struct RegistrationResult
   std::vector<double>                   fixedParameters;
   std::vector<std::vector<double>>      homogeneousMatrix; ///< (D+1)x(D+1), fixed physical -> moving physical
   std::size_t                           metricEvaluations{ 0 };
+  std::size_t                           reusedMetricValues{ 0 };
   double                                seconds{ 0.0 };
   std::vector<RegistrationLevelSummary> levels;
   itk::TransformBase::Pointer           transform; ///< the final transform (an itk::MatrixOffsetTransformBase)
