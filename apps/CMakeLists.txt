@@ -20,6 +20,12 @@ if(NOT VTK_FOUND)
                       "Configure with -DTsallisRegistration_BUILD_APPLICATIONS=OFF to build without it.")
 endif()
 
+# The paper's capture-range tables 1 and 2 as data, built into the tool for the comparison figure.
+set(_tsallis_paper_csv ${CMAKE_CURRENT_SOURCE_DIR}/tsallis/data/paper_capture_range.csv)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_tsallis_paper_csv})
+file(READ ${_tsallis_paper_csv} TSALLIS_PAPER_CAPTURE_CSV)
+configure_file(tsallis/tsallisPaperData.cxx.in ${CMAKE_CURRENT_BINARY_DIR}/tsallisPaperData.cxx @ONLY)
+
 # Code shared by the subcommands and by the tests of the tool (no VTK here).
 add_library(TsallisTool STATIC
   tsallis/tsallisCommon.cxx
@@ -31,6 +37,8 @@ add_library(TsallisTool STATIC
   tsallis/tsallisReport.cxx
   tsallis/tsallisCaptureRange.cxx
   tsallis/tsallisText.cxx
+  tsallis/tsallisFigureLayouts.cxx
+  ${CMAKE_CURRENT_BINARY_DIR}/tsallisPaperData.cxx
   )
 target_include_directories(TsallisTool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tsallis)
 target_link_libraries(TsallisTool PUBLIC TsallisRegistration ${ITK_LIBRARIES})
@@ -38,7 +46,8 @@ target_link_libraries(TsallisTool PUBLIC TsallisRegistration ${ITK_LIBRARIES})
 # Figures: the only translation unit that includes VTK.
 add_library(TsallisFigures STATIC tsallis/tsallisFigures.cxx)
 target_include_directories(TsallisFigures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tsallis)
-target_link_libraries(TsallisFigures PRIVATE ${VTK_LIBRARIES})
+# The figures' geometry (LayOutPanelFigure, LayOutHeatMap, ...) is in TsallisTool.
+target_link_libraries(TsallisFigures PUBLIC TsallisTool PRIVATE ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS TsallisFigures MODULES ${VTK_LIBRARIES})
 
 add_executable(tsallis

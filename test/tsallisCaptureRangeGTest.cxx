@@ -6,6 +6,8 @@
  *=========================================================================*/
 #include "tsallisCaptureRange.h"
 #include "tsallisCommon.h"
+#include "tsallisFigureLayouts.h"
+#include "tsallisFigures.h"
 
 #include "itkEuler3DTransform.h"
 #include "itkImageRegionIteratorWithIndex.h"
@@ -625,4 +627,186 @@ TEST(TsallisCaptureRange, ShardsInParallelMergeToTheSameRows)
     EXPECT_EQ(rows[i].finalParameters, main.rows[i].finalParameters) << "row " << i;
     EXPECT_EQ(rows[i].startParameters, main.rows[i].startParameters) << "row " << i;
   }
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Figures of the capture-range study (descriptions from the CSV; PNGs checked for signature and size only)
+
+namespace
+{
+/** A capture CSV with the columns in another order than the tool writes them and an added column "preset": the
+ * figures must find their columns by name. Levels 10 and 30, TF1 and TF2, measures nmi and ecc, 2 starts; for nmi
+ * at level 30 and TF1 one of the two starts succeeds. The last line has no newline (a row being written). */
+std::string
+ShuffledCaptureCsv()
+{
+  std::ostringstream os;
+  os << "preset,success,measure,level,fov_spec,fov,start,index,status\n";
+  std::size_t index = 0;
+  for (const double level : { 10.0, 30.0 })
+  {
+    for (unsigned int start = 0; start < 2; ++start)
+    {
+      for (const char * fov : { "TF1", "TF2" })
+      {
+        for (const char * measure : { "nmi", "ecc" })
+        {
+          const bool fails =
+            (level == 30.0 && std::string(fov) == "TF1" && start == 1) || std::string(measure) == "ecc";
+          os << "fast," << (fails ? 0 : 1) << ',' << measure << ',' << level << ','
+             << (std::string(fov) == "TF1" ? "0.6" : "1") << ',' << fov << ',' << start << ',' << index++ << ",ok\n";
+        }
+      }
+    }
+  }
+  os << "fast,1,nmi,30,0.6,TF1,2,99,o"; // incomplete
+  return os.str();
+}
+
+const tsallis::HeatMapCell &
+CellOf(const tsallis::HeatMap & map, const tsallis::CaptureGrid & grid, const std::string & measure, double level,
+       const std::string & fov)
+{
+  const auto m = std::find(grid.measures.begin(), grid.measures.end(), measure) - grid.measures.begin();
+  const auto l = std::find(grid.levels.begin(), grid.levels.end(), level) - grid.levels.begin();
+  const auto f = std::find(grid.fovs.begin(), grid.fovs.end(), fov) - grid.fovs.begin();
+  return map.Cells.at(m).at(l * grid.fovs.size() + f);
+}
+} // namespace
+
+TEST(TsallisCaptureFigures, ReadsTheColumnsByNameAndCountsEveryCell)
+{
+  const auto rows = tsallis::ParseCaptureFigureRows(ShuffledCaptureCsv());
+  ASSERT_EQ(rows.size(), 16u); // the incomplete line is left out
+  EXPECT_EQ(rows[0].measure, "nmi");
+  EXPECT_EQ(rows[0].fovSpec, "0.6");
+  EXPECT_EQ(rows[15].index, 15u);
+  const auto grid = tsallis::MakeCaptureGrid(rows);
+  EXPECT_EQ(grid.measures, (std::vector<std::string>{ "nmi", "ecc" }));
+  EXPECT_EQ(grid.levels, (std::vector<double>{ 10.0, 30.0 }));
+  EXPECT_EQ(grid.fovs, (std::vector<std::string>{ "TF1", "TF2" }));
+  EXPECT_EQ(grid.starts, 2u);
+  EXPECT_EQ(grid.successes[0][1][0], 1u); // nmi, 30, TF1
+  EXPECT_EQ(grid.successes[0][1][1], 2u);
+  EXPECT_EQ(grid.successes[1][0][0], 0u); // ecc fails everywhere
+  EXPECT_EQ(grid.finished[1][0][0], 2u);
+
+  EXPECT_THROW(tsallis::ParseCaptureFigureRows("index,measure,fov\n1,nmi,TF1\n"), tsallis::InputError);
+  EXPECT_THROW(tsallis::ParseCaptureFigureRows("measure,fov,level,success\nnmi,TF1,ten,1\n"), tsallis::InputError);
+}
+
+TEST(TsallisCaptureFigures, SuccessHeatMapHasThePaperLayoutAndTheCountsOfTheRows)
+{
+  const auto grid = tsallis::MakeCaptureGrid(tsallis::ParseCaptureFigureRows(ShuffledCaptureCsv()));
+  auto       map = tsallis::MakeCaptureSuccessHeatMap(grid, "ct", 2.0);
+  EXPECT_NE(map.Title.find("CT to MR"), std::string::npos);
+  EXPECT_NE(map.Title.find("out of 2 random starts"), std::string::npos);
+  EXPECT_EQ(map.RowLabels, (std::vector<std::string>{ "NMI", "ECC" })); // measures down
+  EXPECT_EQ(map.ColumnGroups, (std::vector<std::string>{ "10 mm, 10°", "30 mm, 30°" }));
+  EXPECT_EQ(map.ColumnLabels, (std::vector<std::string>{ "TF1 60%", "TF2 100%", "TF1 60%", "TF2 100%" }));
+  EXPECT_EQ(CellOf(map, grid, "nmi", 30, "TF1").Text, "1");
+  EXPECT_DOUBLE_EQ(CellOf(map, grid, "nmi", 30, "TF1").Value, 1.0);
+  EXPECT_EQ(CellOf(map, grid, "nmi", 10, "TF2").Text, "2");
+  EXPECT_EQ(CellOf(map, grid, "ecc", 30, "TF2").Text, "0");
+  EXPECT_DOUBLE_EQ(map.ValueMax, 2.0);
+  EXPECT_EQ(map.KeyMaxLabel, "2");
+  // With 3 starts planned, every cell has 2 of 3 finished: "successes/finished".
+  const auto partial = tsallis::MakeCaptureSuccessHeatMap(
+    tsallis::MakeCaptureGrid(tsallis::ParseCaptureFigureRows(ShuffledCaptureCsv()), 3), "ct", 2.0);
+  EXPECT_EQ(CellOf(partial, grid, "nmi", 30, "TF1").Text, "1/2");
+  tsallis::LayOutHeatMap(map);
+  EXPECT_GT(map.Width, 0);
+  EXPECT_GT(map.Height, 0);
+}
+
+TEST(TsallisCaptureFigures, PaperTablesAreKeptAsDataCellByCell)
+{
+  const auto cells = tsallis::ParsePaperCaptureCells(tsallis::PaperCaptureRangeCsv());
+  ASSERT_EQ(cells.size(), 2u * 9u * 3u * 3u); // two tables of 9 measures x 3 levels x 3 fields of view
+  const auto find =
+    [&](const std::string & modality, const std::string & measure, double level, const std::string & fov) {
+      for (const auto & c : cells)
+      {
+        if (c.modality == modality && c.measure == measure && c.level == level && c.fov == fov)
+        {
+          EXPECT_EQ(c.starts, 50u);
+          return static_cast<int>(c.successes);
+        }
+      }
+      return -1;
+    };
+  EXPECT_EQ(find("ct", "ncc", 30, "TF1"), 39);      // table 1, Correlation
+  EXPECT_EQ(find("ct", "mi", 20, "TF1"), 42);       // table 1, MI
+  EXPECT_EQ(find("ct", "mit:1.1", 10, "TF1"), 34);  // table 1, MIT 1.1
+  EXPECT_EQ(find("ct", "nmit:0.9", 30, "TF1"), 47); // table 1, NMIT 0.9
+  EXPECT_EQ(find("pet", "ncc", 10, "TF1"), 39);     // table 2, Correlation
+  EXPECT_EQ(find("pet", "nmi", 30, "TF3"), 48);     // table 2, NMI
+  EXPECT_EQ(find("pet", "nmit:1.1", 30, "TF1"), 3); // table 2, NMIT 1.1
+  EXPECT_TRUE(tsallis::SameMeasure("mit:1", "mit:1.0"));
+  EXPECT_FALSE(tsallis::SameMeasure("mit:1.1", "nmit:1.1"));
+  EXPECT_THROW(tsallis::ParsePaperCaptureCells("modality,measure\nct,mi\n"), tsallis::InputError);
+}
+
+TEST(TsallisCaptureFigures, ComparisonPairsEachCellWithThePapers)
+{
+  const auto grid = tsallis::MakeCaptureGrid(tsallis::ParseCaptureFigureRows(ShuffledCaptureCsv()));
+  const auto paper = tsallis::ParsePaperCaptureCells(tsallis::PaperCaptureRangeCsv());
+  const auto ct = tsallis::MakeCaptureComparisonHeatMap(grid, paper, "ct");
+  EXPECT_NE(ct.Title.find("table 1"), std::string::npos);
+  EXPECT_EQ(ct.Palette, tsallis::HeatMapPalette::Diverging);
+  // nmi, 30 mm, TF1: ours 1 of 2 = 50%, table 1 gives 50 of 50.
+  EXPECT_EQ(CellOf(ct, grid, "nmi", 30, "TF1").Text, "50 / 100");
+  EXPECT_DOUBLE_EQ(CellOf(ct, grid, "nmi", 30, "TF1").Value, -50.0);
+  EXPECT_EQ(CellOf(ct, grid, "nmi", 10, "TF1").Text, "100 / 100");
+  EXPECT_DOUBLE_EQ(CellOf(ct, grid, "nmi", 10, "TF1").Value, 0.0);
+  // ECC is not in the paper's tables: no colour value, the paper's side shown as "-".
+  EXPECT_EQ(CellOf(ct, grid, "ecc", 10, "TF1").Text, "0 / -");
+  EXPECT_TRUE(std::isnan(CellOf(ct, grid, "ecc", 10, "TF1").Value));
+  // Fields of view are matched by fraction: our second one (labelled TF2) is 100%, the paper's TF3.
+  const auto mit = tsallis::MakeCaptureGrid(tsallis::ParseCaptureFigureRows(
+    "measure,level,fov,fov_spec,success\nmit:1.1,10,TF2,1,1\nmit:1.1,10,TF9,150mm,1\n"));
+  const auto mitMap = tsallis::MakeCaptureComparisonHeatMap(mit, paper, "ct");
+  EXPECT_EQ(mitMap.Cells[0][0].Text, "100 / 80"); // table 1, MIT 1.1, 10 mm, TF3 = 40 of 50
+  EXPECT_EQ(mitMap.Cells[0][1].Text, "100 / -");  // a width in mm has no paper cell
+  const auto pet = tsallis::MakeCaptureComparisonHeatMap(grid, paper, "pet");
+  EXPECT_NE(pet.Title.find("table 2"), std::string::npos);
+  EXPECT_NE(pet.Title.find("PET to MR"), std::string::npos);
+  double rgb[3];
+  tsallis::HeatMapColour(ct, 0.0, rgb); // agreement is white
+  EXPECT_GT(std::min({ rgb[0], rgb[1], rgb[2] }), 0.9);
+  tsallis::HeatMapColour(ct, -50.0, rgb); // fewer than the paper: red
+  EXPECT_GT(rgb[0], rgb[2]);
+}
+
+TEST(TsallisCaptureFigures, AFigureForEveryModalityWrittenAsPngsOfTheStatedSize)
+{
+  const fs::path dir = ScratchDirectory("figures");
+  tsallis::WriteTextFile((dir / "capture.csv").string(), ShuffledCaptureCsv());
+  tsallis::WriteTextFile((dir / "capture_options.json").string(),
+                         "{\n  \"starts\": 2,\n  \"moving\": \"/x/ct.nii.gz\"\n}\n");
+  EXPECT_EQ(tsallis::CaptureModalityFromPath("/data/p5/ct.nii.gz"), "ct");
+  EXPECT_EQ(tsallis::CaptureModalityFromPath("/data/p5/PET_rectified.mha"), "pet");
+  EXPECT_EQ(tsallis::CaptureModalityFromPath("/data/p5/t2.mha"), "");
+  for (const char * modality : { "ct", "pet" })
+  {
+    const auto figures = tsallis::MakeCaptureRangeFigures(dir.string(), modality, 2.0);
+    ASSERT_EQ(figures.size(), 2u) << modality;
+    EXPECT_EQ(figures[0].FileName, "capture_successes.png");
+    EXPECT_EQ(figures[1].FileName, "capture_vs_paper.png");
+    for (const auto & f : figures)
+    {
+      const std::string path = (dir / (std::string(modality) + "_" + f.FileName)).string();
+      tsallis::WriteHeatMapPng(f.Map, path);
+      int width = 0, height = 0;
+      ASSERT_TRUE(tsallis::ReadPngSize(path, width, height)) << path;
+      EXPECT_EQ(width, f.Map.Width);
+      EXPECT_EQ(height, f.Map.Height);
+      EXPECT_GE(width, 600); // legible: cells of 84 pixels and more, fonts of 16 pixels
+    }
+  }
+  EXPECT_EQ(tsallis::MakeCaptureRangeFigures(dir.string(), "", 2.0).size(), 1u); // no paper table to compare with
+  tsallis::WriteTextFile((dir / "not.png").string(), "GIF89a and more bytes to read");
+  int w = 0, h = 0;
+  EXPECT_FALSE(tsallis::ReadPngSize((dir / "not.png").string(), w, h));
+  fs::remove_all(dir);
 }

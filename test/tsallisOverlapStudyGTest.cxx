@@ -2,6 +2,7 @@
  *  Tests of the overlap study (experiment 1) and of the figure code of the
  *  tsallis tool.
  *=========================================================================*/
+#include "tsallisFigureLayouts.h"
 #include "tsallisFigures.h"
 #include "tsallisOverlapStudy.h"
 
@@ -203,7 +204,7 @@ TEST(OverlapStudy, ChartsHaveOneCurvePerSeries)
   const auto settings = SmallSettings();
   const auto table = tsallis::RunOverlapStudy(settings);
   const auto charts = tsallis::MakeOverlapStudyCharts(table);
-  ASSERT_EQ(charts.size(), 3u + 2u * settings.Qs.size() + settings.FieldsOfView.size());
+  ASSERT_EQ(charts.size(), 3u + 2u * settings.Qs.size() + settings.FieldsOfView.size() + 1u);
   std::map<std::string, const tsallis::LineChart *> byName;
   for (const auto & c : charts)
   {
@@ -213,8 +214,10 @@ TEST(OverlapStudy, ChartsHaveOneCurvePerSeries)
     EXPECT_FALSE(c.Chart.YTitle.empty());
     for (const auto & s : c.Chart.Series)
     {
-      EXPECT_EQ(s.X.size(), table.ThetaDegrees.size());
-      EXPECT_EQ(s.Y.size(), table.ThetaDegrees.size());
+      const std::size_t n =
+        c.FileName == "overlap_peak_vs_fov.png" ? settings.FieldsOfView.size() : table.ThetaDegrees.size();
+      EXPECT_EQ(s.X.size(), n);
+      EXPECT_EQ(s.Y.size(), n);
     }
   }
   ASSERT_EQ(byName.count("overlap_NMI.png"), 1u);
@@ -295,6 +298,78 @@ TEST(Figures, OverlayPngHasTheExpectedPixels)
   tsallis::Slice2D empty;
   EXPECT_THROW(tsallis::WriteOverlayPng(empty, empty, dir + "/x.png"), tsallis::FigureError);
   EXPECT_THROW(tsallis::WriteOverlayPng(fixed, moving, dir + "/no/such/dir/x.png"), tsallis::FigureError);
+}
+
+TEST(OverlapStudy, PeakChartShowsWhereEveryMeasurePeaksPerFieldOfView)
+{
+  const auto settings = SmallSettings();
+  const auto table = tsallis::RunOverlapStudy(settings);
+  const auto peaks = tsallis::FindOverlapStudyPeaks(table);
+  const auto named = tsallis::MakeOverlapPeakChart(table);
+  EXPECT_EQ(named.FileName, "overlap_peak_vs_fov.png");
+  EXPECT_NE(named.Chart.YTitle.find("at the maximum"), std::string::npos);
+  EXPECT_NE(named.Chart.XTitle.find("field of view"), std::string::npos);
+  const std::size_t nf = settings.FieldsOfView.size();
+  ASSERT_EQ(named.Chart.Series.size(), peaks.size() / nf); // one line per measure
+  for (std::size_t m = 0; m < named.Chart.Series.size(); ++m)
+  {
+    const auto & s = named.Chart.Series[m];
+    EXPECT_EQ(s.Name, peaks[m].Measure);
+    EXPECT_EQ(s.X, settings.FieldsOfView);
+    for (std::size_t f = 0; f < nf; ++f)
+    {
+      // The numbers drawn are the peak table's, FOV by FOV.
+      EXPECT_EQ(peaks[f * (peaks.size() / nf) + m].Measure, s.Name);
+      EXPECT_DOUBLE_EQ(s.Y[f], std::abs(peaks[f * (peaks.size() / nf) + m].ThetaDegrees));
+    }
+  }
+  // NMI stays at the true alignment for every field of view (Studholme's result).
+  EXPECT_EQ(named.Chart.Series[0].Name, "MI");
+  for (const auto & s : named.Chart.Series)
+  {
+    if (s.Name == "NMI")
+    {
+      EXPECT_EQ(s.Y, std::vector<double>(nf, 0.0));
+    }
+  }
+}
+
+TEST(Figures, ChartMarkersAndHeatMapsAreWrittenAtTheirStatedSize)
+{
+  const std::string dir = TemporaryDirectory("sized");
+  tsallis::HeatMap  map;
+  map.Title = "map";
+  map.RowLabels = { "a", "b" };
+  map.ColumnGroups = { "g" };
+  map.ColumnLabels = { "x", "y" };
+  map.Cells = { { { 1.0, "1" }, { 2.0, "2" } }, { {}, { 0.0, "0" } } };
+  map.ValueMax = 2.0;
+  tsallis::WriteHeatMapPng(map, dir + "/map.png");
+  tsallis::LayOutHeatMap(map);
+  int width = 0, height = 0;
+  ASSERT_TRUE(tsallis::ReadPngSize(dir + "/map.png", width, height));
+  EXPECT_EQ(width, map.Width);
+  EXPECT_EQ(height, map.Height);
+  auto bad = map;
+  bad.Cells[1].pop_back();
+  EXPECT_THROW(tsallis::WriteHeatMapPng(bad, dir + "/bad.png"), tsallis::FigureError);
+  bad = map;
+  bad.ColumnGroups = { "g", "h", "i" };
+  EXPECT_THROW(tsallis::LayOutHeatMap(bad), tsallis::FigureError);
+
+  if (tsallis::CanRenderCharts())
+  {
+    tsallis::LineChart chart;
+    chart.Title = "with markers";
+    chart.Width = 700;
+    chart.Height = 400;
+    chart.Series.push_back({ "s", { 1.0, 2.0, 3.0 }, { 1.0, 3.0, 2.0 } });
+    chart.Markers = { { 1.5, "level 1: 6 mm" }, { 2.5, "level 2: 3 mm" } };
+    tsallis::WriteLineChartPng(chart, dir + "/markers.png");
+    ASSERT_TRUE(tsallis::ReadPngSize(dir + "/markers.png", width, height));
+    EXPECT_EQ(width, 700);
+    EXPECT_EQ(height, 400);
+  }
 }
 
 TEST(Figures, LineChartFailsCleanlyWithoutDisplay)

@@ -5,6 +5,8 @@
 #include "tsallisCaptureRange.h"
 #include "tsallisCommands.h"
 #include "tsallisCommon.h"
+#include "tsallisFigureLayouts.h"
+#include "tsallisFigures.h"
 
 #include "itkMatrixOffsetTransformBase.h"
 
@@ -46,6 +48,14 @@ tsallis::RunCaptureRangeCommand(int argc, char * argv[])
                        "' is not a 3D rigid or affine transform (" + truthBase->GetNameOfClass() + ")");
     }
     const auto summary = RunCaptureRangeStudy(fixed, moving, truth, options, options.quiet ? nullptr : &std::cerr);
+    // The figures of the table (heat maps: composed in memory, no display needed).
+    std::vector<std::string> figures;
+    for (const auto & named : MakeCaptureRangeFigures(
+           options.outputDirectory, CaptureModalityFromPath(options.movingPath), summary.successMm))
+    {
+      figures.push_back((std::filesystem::path(options.outputDirectory) / named.FileName).string());
+      WriteHeatMapPng(named.Map, figures.back());
+    }
     if (!options.quiet)
     {
       std::ostringstream os;
@@ -59,6 +69,10 @@ tsallis::RunCaptureRangeCommand(int argc, char * argv[])
            << summary.alreadyDone << " already done, " << summary.shardRows << " rows in this shard of "
            << summary.total << "; success below " << summary.successMm << " mm mean corner error; " << summary.seconds
            << " s\n  " << summary.csvPath << "\n  " << summary.tablePath << '\n';
+      }
+      for (const auto & f : figures)
+      {
+        os << "  " << f << '\n';
       }
       std::cout << os.str();
     }

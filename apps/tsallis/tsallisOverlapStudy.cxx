@@ -417,7 +417,56 @@ MakeOverlapStudyCharts(const OverlapStudyTable & table)
     }
     charts.push_back(std::move(named));
   }
+  charts.push_back(MakeOverlapPeakChart(table));
   return charts;
+}
+
+NamedChart
+MakeOverlapPeakChart(const OverlapStudyTable & table)
+{
+  const OverlapStudySettings & s = table.Settings;
+  const auto                   peaks = FindOverlapStudyPeaks(table);
+  NamedChart                   named;
+  named.FileName = "overlap_peak_vs_fov.png";
+  named.Chart.Title = "Half-circle model: where each measure peaks, per field of view (0 = aligned)";
+  named.Chart.XTitle = "field of view (units of the radius R)";
+  named.Chart.YTitle = "|rotation| at the maximum (degrees)";
+  named.Chart.Width = 1000;
+  named.Chart.Height = 600;
+  named.Chart.Legend = LegendCorner::TopLeft; // the curves that leave 0 do so at the wide fields of view
+  // FindOverlapStudyPeaks is FOV-major with the measures in one order: a series per measure, in that order.
+  const std::size_t nf = s.FieldsOfView.size();
+  const std::size_t nm = nf > 0 ? peaks.size() / nf : 0;
+  const double      blue[3] = { 0.122, 0.467, 0.706 };
+  const double      red[3] = { 0.839, 0.153, 0.157 };
+  const double      green[3] = { 0.173, 0.627, 0.173 };
+  for (std::size_t m = 0; m < nm && nf >= 2; ++m)
+  {
+    ChartSeries series;
+    series.Name = peaks[m].Measure;
+    for (std::size_t f = 0; f < nf; ++f)
+    {
+      series.X.push_back(peaks[f * nm + m].FieldOfView);
+      series.Y.push_back(std::abs(peaks[f * nm + m].ThetaDegrees));
+    }
+    const std::string & name = series.Name;
+    const double *      colour = name == "ECC" ? green : (name.rfind("NMI", 0) == 0 ? blue : red);
+    std::copy(colour, colour + 3, series.Colour);
+    const auto q = name.find("_q");
+    if (q == std::string::npos)
+    {
+      series.Width = 3.5; // the Shannon measures
+    }
+    else
+    {
+      const auto        it = std::find(s.Qs.begin(), s.Qs.end(), std::stod(name.substr(q + 2)));
+      const std::size_t k = static_cast<std::size_t>(it - s.Qs.begin()) % std::max<std::size_t>(1, s.Qs.size());
+      series.Style = StyleForQ(k);
+      series.Width = 2.0;
+    }
+    named.Chart.Series.push_back(std::move(series));
+  }
+  return named;
 }
 
 } // namespace tsallis

@@ -109,9 +109,15 @@ struct NamedChart
  * - overlap_NMI.png, overlap_MI.png, overlap_ECC.png: the measure against theta, one curve per FOV;
  * - overlap_NMIT_q<q>.png, overlap_MIT_q<q>.png for each q: one curve per FOV;
  * - overlap_fov<F>.png for each FOV: every measure rescaled to [0, 1] over the sweep, so that where each one
- *   peaks can be compared on one axis. */
+ *   peaks can be compared on one axis;
+ * - overlap_peak_vs_fov.png: MakeOverlapPeakChart. */
 std::vector<NamedChart>
 MakeOverlapStudyCharts(const OverlapStudyTable & table);
+
+/** The overlap effect in one picture: for every measure, the |rotation| of its maximum against the field of view
+ * (from FindOverlapStudyPeaks; a measure suited to registration stays at 0). No series with fewer than 2 FOVs. */
+NamedChart
+MakeOverlapPeakChart(const OverlapStudyTable & table);
 
 /** Shortest decimal text of a number that reads back as the same double (for file names and labels). */
 std::string
