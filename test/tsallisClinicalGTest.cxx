@@ -18,6 +18,7 @@
 // Tests of the clinical experiment (manifest, corner errors on a pair with a known transform, resumability) and of
 // the study report.
 #include "tsallisClinical.h"
+#include "tsallisFigureLayouts.h"
 #include "tsallisReport.h"
 
 #include "itkEuler3DTransform.h"
@@ -30,6 +31,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -251,27 +254,132 @@ TEST(TsallisClinical, CentresAlignedStartMapsFixedCentreToMovingCentre)
   EXPECT_NEAR(t->TransformPoint(q)[0] - cm[0], 10.0, 1e-9);
 }
 
-TEST(TsallisClinical, OverlayMontageAlignsThroughTheTruth)
+TEST(TsallisClinical, OrthogonalViewsAlignThroughTheTruthWithThePhysicalAspect)
 {
-  const auto fixed = MakeBlobs();
+  const auto fixed = MakeBlobs(); // 80 x 72 x 64 mm
   const auto truth = Truth();
   const auto moving = MoveBy(fixed, truth);
   const auto difference = [&](const itk::TransformBase * t) {
-    tsallis::Slice2D f, m;
-    tsallis::MakeOrthogonalMontage(fixed, moving, t, f, m, 64);
-    EXPECT_EQ(f.Width, m.Width);
-    EXPECT_EQ(f.Height, m.Height);
-    EXPECT_EQ(f.Values.size(), static_cast<std::size_t>(f.Width) * f.Height);
-    double sum = 0.0;
-    for (std::size_t i = 0; i < f.Values.size(); ++i)
+    tsallis::OrthogonalViews f, m;
+    tsallis::MakeOrthogonalViews(fixed, moving, t, f, m, 64);
+    double      sum = 0.0;
+    std::size_t n = 0;
+    for (std::size_t v = 0; v < 3; ++v)
     {
-      sum += std::abs(f.Values[i] - m.Values[i]);
+      EXPECT_EQ(f[v].Width, m[v].Width);
+      EXPECT_EQ(f[v].Height, m[v].Height);
+      EXPECT_EQ(f[v].Values.size(), static_cast<std::size_t>(f[v].Width) * f[v].Height);
+      for (std::size_t i = 0; i < f[v].Values.size(); ++i)
+      {
+        sum += std::abs(f[v].Values[i] - m[v].Values[i]);
+      }
+      n += f[v].Values.size();
     }
-    return sum / static_cast<double>(f.Values.size());
+    // One spacing in every direction: axial x by y, coronal x by z, sagittal y by z, in voxel centres' extents
+    // 78, 70 and 60 mm.
+    EXPECT_NEAR(static_cast<double>(f[0].Width) / f[0].Height, 78.0 / 70.0, 0.05);
+    EXPECT_NEAR(static_cast<double>(f[1].Width) / f[1].Height, 78.0 / 60.0, 0.05);
+    EXPECT_NEAR(static_cast<double>(f[2].Width) / f[2].Height, 70.0 / 60.0, 0.05);
+    return sum / static_cast<double>(n);
   };
   const double aligned = difference(truth);
   const double misaligned = difference(itk::IdentityTransform<double, 3>::New());
   EXPECT_LT(aligned, 0.2 * misaligned);
+}
+
+TEST(TsallisClinical, OverlayFigureHasARowPerRegistrationAndFilledCells)
+{
+  const auto               fixed = MakeBlobs();
+  const auto               truth = Truth();
+  const auto               moving = MoveBy(fixed, truth);
+  tsallis::OrthogonalViews f, before, after;
+  tsallis::MakeOrthogonalViews(fixed, moving, itk::IdentityTransform<double, 3>::New(), f, before, 64);
+  tsallis::MakeOrthogonalViews(fixed, moving, truth, f, after, 64);
+  const auto figure =
+    tsallis::MakeOverlayFigure("Fused overlay: p1 ct_mr",
+                               "MR",
+                               "CT",
+                               f,
+                               { { "before: image centres aligned: mean corner error 7.00 mm", before },
+                                 { "after nmi: mean corner error 0.50 mm", after } },
+                               900);
+  EXPECT_EQ(figure.ColumnTitles, (std::vector<std::string>{ "axial", "coronal", "sagittal" }));
+  ASSERT_EQ(figure.RowTitles.size(), 2u);
+  EXPECT_EQ(figure.RowTitles[1], "after nmi: mean corner error 0.50 mm");
+  ASSERT_EQ(figure.Panels.size(), 2u);
+  int panelsWidth = 0;
+  for (std::size_t c = 0; c < 3; ++c)
+  {
+    panelsWidth += static_cast<int>(figure.ColumnWidths[c]);
+    for (std::size_t r = 0; r < 2; ++r)
+    {
+      // Every panel fills its cell.
+      EXPECT_EQ(figure.Panels[r][c].Width, figure.ColumnWidths[c]);
+      EXPECT_EQ(figure.Panels[r][c].Height, figure.PanelHeight);
+    }
+  }
+  EXPECT_NEAR(panelsWidth, 900 - 2 * tsallis::PanelFigureMetrics::Margin - 2 * tsallis::PanelFigureMetrics::Gap, 3);
+  ASSERT_EQ(figure.Key.size(), 2u);
+  EXPECT_NE(figure.Key[0].Label.find("MR (fixed)"), std::string::npos);
+  EXPECT_NE(figure.Key[1].Label.find("edges of CT (moving)"), std::string::npos);
+  EXPECT_DOUBLE_EQ(figure.Key[1].Colour[0], tsallis::OverlayEdgeColour[0]);
+  // Edges are drawn in the key's colour, and where the transform is the truth they lie closer to the fixed
+  // image's own edges: the two rows differ.
+  const auto count = [&](const tsallis::RgbImage & panel) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < panel.Pixels.size(); i += 3)
+    {
+      n += panel.Pixels[i] == 255 && panel.Pixels[i + 2] == 0 ? 1 : 0;
+    }
+    return n;
+  };
+  EXPECT_GT(count(figure.Panels[0][0]), 0u);
+  EXPECT_GT(count(figure.Panels[1][0]), 0u);
+  EXPECT_NE(figure.Panels[0][0].Pixels, figure.Panels[1][0].Pixels);
+
+  const fs::path dir = FreshDirectory("overlay_figure");
+  tsallis::WritePanelFigurePng(figure, (dir / "overlay.png").string());
+  int width = 0, height = 0;
+  ASSERT_TRUE(tsallis::ReadPngSize((dir / "overlay.png").string(), width, height));
+  EXPECT_EQ(width, figure.Width);
+  EXPECT_EQ(height, figure.Height);
+  auto bad = figure;
+  bad.Panels[1].pop_back();
+  EXPECT_THROW(tsallis::WritePanelFigurePng(bad, (dir / "bad.png").string()), tsallis::FigureError);
+  fs::remove_all(dir);
+}
+
+TEST(TsallisClinical, TrackingChartMarksEveryLevelAndDrawsSimilarity)
+{
+  tsallis::MeasureTrack nmi{
+    "nmi", { 0, 0, 0, 1, 1, 2, 2 }, { 1, 2, 3, 1, 2, 1, 2 }, { -1.1, -1.2, -1.3, -1.25, -1.27, -1.2, -1.21 }
+  };
+  tsallis::MeasureTrack mit{
+    "mit:0.9", { 0, 0, 1, 1, 1, 1, 2 }, { 1, 2, 1, 2, 3, 4, 1 }, { -0.5, -0.6, -0.55, -0.56, -0.57, -0.58, -0.5 }
+  };
+  tsallis::MeasureTrack empty{ "ncc", {}, {}, {} };
+  const auto            chart = tsallis::MakeTrackingChart("Tracking", { nmi, mit, empty }, { 6, 3, 1.5 });
+  EXPECT_NE(chart.YTitle.find("similarity"), std::string::npos);
+  EXPECT_NE(chart.YTitle.find("higher is better"), std::string::npos);
+  // Level 1 is 3 iterations long at most, level 2 4: level 2 starts after 3, level 3 after 7.
+  ASSERT_EQ(chart.Markers.size(), 3u);
+  EXPECT_EQ(chart.Markers[0].Label, "level 1: 6 mm");
+  EXPECT_EQ(chart.Markers[1].Label, "level 2: 3 mm");
+  EXPECT_EQ(chart.Markers[2].Label, "level 3: 1.5 mm");
+  EXPECT_DOUBLE_EQ(chart.Markers[1].X, 3.5);
+  EXPECT_DOUBLE_EQ(chart.Markers[2].X, 7.5);
+  // A segment per level and measure (a level of one point gets a short flat stroke), the measure once in the
+  // legend, values as similarity (- metric value).
+  ASSERT_EQ(chart.Series.size(), 6u);
+  EXPECT_EQ(chart.Series[0].Name, "nmi");
+  EXPECT_TRUE(chart.Series[0].InLegend);
+  EXPECT_FALSE(chart.Series[1].InLegend);
+  EXPECT_EQ(chart.Series[0].Y, (std::vector<double>{ 1.1, 1.2, 1.3 }));
+  EXPECT_EQ(chart.Series[1].X, (std::vector<double>{ 4.0, 5.0 }));
+  EXPECT_EQ(chart.Series[5].Name, "mit:0.9");
+  EXPECT_EQ(chart.Series[5].X, (std::vector<double>{ 8.0, 8.5 }));
+  EXPECT_EQ(chart.Series[3].Colour[0], chart.Series[4].Colour[0]); // one colour per measure
+  EXPECT_NE(chart.Series[0].Colour[0], chart.Series[3].Colour[0]);
 }
 
 TEST(TsallisClinical, RecoversAKnownTransformAndReportsCornerErrors)
@@ -283,15 +391,43 @@ TEST(TsallisClinical, RecoversAKnownTransformAndReportsCornerErrors)
   auto        settings = FastSettings(dir / "out", { "nmi", "mi" });
   std::size_t overlays = 0;
   settings.overlays = true;
-  settings.drawOverlay = [&](const tsallis::Slice2D & f, const tsallis::Slice2D & m, const std::string & path) {
-    EXPECT_EQ(f.Width, m.Width);
-    EXPECT_EQ(f.Values.size(), static_cast<std::size_t>(f.Width) * f.Height);
-    EXPECT_NE(path.find("overlay_p1_ct_mr"), std::string::npos);
+  std::vector<tsallis::PanelFigure> figures;
+  std::vector<std::string>          paths;
+  settings.drawOverlay = [&](const tsallis::PanelFigure & f, const std::string & path) {
+    figures.push_back(f);
+    paths.push_back(fs::path(path).filename().string());
     ++overlays;
   };
   const auto rows = tsallis::RunClinicalStudy(pairs, settings);
   ASSERT_EQ(rows.size(), 4u);
-  EXPECT_EQ(overlays, 2u * (1u + 2u)); // before + one per measure, per pair
+  ASSERT_EQ(overlays, 2u); // one figure per pair
+  std::sort(paths.begin(), paths.end());
+  EXPECT_EQ(paths, (std::vector<std::string>{ "overlay_p1_ct_mr.png", "overlay_p1_ct_mr_rire.png" }))
+    << paths[0] << " " << paths[1];
+  for (const auto & f : figures)
+  {
+    // A row per registration: before, then each measure with its mean corner error from the rows.
+    ASSERT_EQ(f.RowTitles.size(), 3u);
+    EXPECT_EQ(f.RowTitles[0].rfind("before: image centres aligned: mean corner error ", 0), 0u) << f.RowTitles[0];
+    EXPECT_EQ(f.RowTitles[1].rfind("after nmi: mean corner error ", 0), 0u) << f.RowTitles[1];
+    EXPECT_EQ(f.RowTitles[2].rfind("after mi: mean corner error ", 0), 0u) << f.RowTitles[2];
+    EXPECT_EQ(f.Panels.size(), 3u);
+  }
+  for (const auto & r : rows)
+  {
+    bool found = false;
+    for (const auto & f : figures)
+    {
+      for (const auto & t : f.RowTitles)
+      {
+        std::ostringstream expected;
+        expected << "after " << r.measure << ": mean corner error " << std::fixed << std::setprecision(2)
+                 << r.errors.mean << " mm";
+        found = found || t == expected.str();
+      }
+    }
+    EXPECT_TRUE(found) << r.pair << " " << r.measure;
+  }
 
   const auto truth = Truth();
   // The truth moves the corners by several mm; the start (identity here) is that far off.
@@ -390,7 +526,7 @@ TEST(TsallisClinical, ParallelPairsShareTheThreadsAndRestoreThem)
   settings.overlays = true;
   std::vector<itk::ThreadIdType> during;
   std::mutex                     mutex;
-  settings.drawOverlay = [&](const tsallis::Slice2D &, const tsallis::Slice2D &, const std::string &) {
+  settings.drawOverlay = [&](const tsallis::PanelFigure &, const std::string &) {
     const std::lock_guard<std::mutex> lock(mutex);
     during.push_back(itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads());
   };
@@ -486,7 +622,10 @@ TEST(TsallisReport, GathersSectionsTablesAndRelativeLinks)
   tsallis::WriteTextFile((dir / "clinical" / "clinical.json").string(),
                          "{\n  \"experiment\": \"clinical\",\n  \"description\": \"Ran one pair.\"\n}\n");
   tsallis::WriteTextFile((dir / "clinical" / "figures" / "tracking_p1_ct_mr.png").string(), "png");
-  tsallis::WriteTextFile((dir / "clinical" / "figures" / "overlay_p1_ct_mr_before.png").string(), "png");
+  tsallis::WriteTextFile((dir / "clinical" / "figures" / "overlay_p1_ct_mr.png").string(), "png");
+  tsallis::WriteTextFile((dir / "capture" / "capture_successes.png").string(), "png");
+  tsallis::WriteTextFile((dir / "capture" / "capture_vs_paper.png").string(), "png");
+  tsallis::WriteTextFile((dir / "overlap" / "overlap_peak_vs_fov.png").string(), "png");
   tsallis::WriteTextFile((dir / "capture" / "capture_range.md").string(),
                          "# Capture range\n\n| a | b |\n|---|---|\n| 1 | 2 |\n");
   tsallis::WriteTextFile((dir / "overlap" / "overlap_peaks.csv").string(), "measure,fov,peak_theta\nnmi,1,0\n");
@@ -508,11 +647,21 @@ TEST(TsallisReport, GathersSectionsTablesAndRelativeLinks)
                                  "### Corner errors per pair and measure",
                                  "](clinical/transforms/p1_ct_mr_nmi_rire.txt)",
                                  "![tracking_p1_ct_mr](clinical/figures/tracking_p1_ct_mr.png)",
-                                 "](clinical/figures/overlay_p1_ct_mr_before.png)" })
+                                 "](clinical/figures/overlay_p1_ct_mr.png)\n\n*The MR in grey with the moving",
+                                 "](capture/capture_successes.png)\n\n*The table above as a heat map",
+                                 "](capture/capture_vs_paper.png)\n\n*Ours against the paper cell by cell",
+                                 "](overlap/overlap_peak_vs_fov.png)\n\n*Where each measure peaks" })
   {
     EXPECT_NE(md.find(expected), std::string::npos) << expected << "\n" << md;
   }
   EXPECT_EQ(md.find("Other figures"), std::string::npos);
+  // Every figure sits next to its table: the capture heat maps after the capture table, the peak chart right
+  // after the peak table (before the other overlap curves), the overlays and tracking charts after clinical.md.
+  EXPECT_LT(md.find("| 1 | 2 |"), md.find("](capture/capture_successes.png)"));
+  EXPECT_LT(md.find("](capture/capture_successes.png)"), md.find("## Experiment 3"));
+  EXPECT_LT(md.find("| nmi | 1 | 0 |"), md.find("](overlap/overlap_peak_vs_fov.png)"));
+  EXPECT_LT(md.find("](overlap/overlap_peak_vs_fov.png)"), md.find("](overlap/nmi.png)"));
+  EXPECT_LT(md.find("### Corner errors per pair and measure"), md.find("](clinical/figures/overlay_p1_ct_mr.png)"));
   // Regenerating does not include the report in itself.
   EXPECT_EQ(tsallis::GenerateReport(dir.string()).find("report.md"), std::string::npos);
 

@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "tsallisClinical.h"
+#include "tsallisFigureLayouts.h"
 
 #include "tsallisText.h"
 #include "tsallisThreads.h"
@@ -449,9 +450,9 @@ CentresAlignedTransform(const itk::ImageBase<3> * fixed, const itk::ImageBase<3>
 }
 
 void
-MakeOrthogonalMontage(const itk::Image<float, 3> * fixed, const itk::Image<float, 3> * moving,
-                      const itk::TransformBase * fixedToMoving, Slice2D & fixedMontage, Slice2D & movingMontage,
-                      unsigned int maxSize)
+MakeOrthogonalViews(const itk::Image<float, 3> * fixed, const itk::Image<float, 3> * moving,
+                    const itk::TransformBase * fixedToMoving, OrthogonalViews & fixedViews,
+                    OrthogonalViews & movingViews, unsigned int maxSize)
 {
   using ImageType = itk::Image<float, 3>;
   const auto            corners = RireCornerPoints(fixed);
@@ -471,6 +472,7 @@ MakeOrthogonalMontage(const itk::Image<float, 3> * fixed, const itk::Image<float
   {
     extent = std::max(extent, hi[d] - lo[d]);
   }
+  // One spacing in every direction: a view's pixel aspect is its physical aspect.
   const double        spacing = std::max(minSpacing, extent / std::max(1u, maxSize - 1));
   auto                reference = ImageType::New();
   ImageType::SizeType size;
@@ -488,51 +490,43 @@ MakeOrthogonalMontage(const itk::Image<float, 3> * fixed, const itk::Image<float
   const auto         f = ResampleMovingImage<3>(reference, fixed, identity);
   const auto         m = ResampleMovingImage<3>(reference, moving, fixedToMoving);
   const unsigned int nx = size[0], ny = size[1], nz = size[2];
-  const unsigned int width = nx + nx + ny;
-  const unsigned int height = std::max(ny, nz);
-  for (auto * out : { &fixedMontage, &movingMontage })
-  {
-    out->Width = width;
-    out->Height = height;
-  }
-  // The unused part of the montage gets each image's minimum, so that it shows as background.
-  const auto minimum = [](const ImageType * image) {
-    const auto   n = image->GetPixelContainer()->Size();
-    const auto * p = image->GetBufferPointer();
-    return n == 0 ? 0.0f : *std::min_element(p, p + n);
-  };
-  fixedMontage.Values.assign(static_cast<std::size_t>(width) * height, minimum(f));
-  movingMontage.Values.assign(static_cast<std::size_t>(width) * height, minimum(m));
-  const auto fill = [&](const ImageType * image, Slice2D & out) {
+  const auto         fill = [&](const ImageType * image, OrthogonalViews & views) {
     const auto at = [&](unsigned int i, unsigned int j, unsigned int k) {
       return image->GetPixel({ { static_cast<itk::IndexValueType>(i),
                                  static_cast<itk::IndexValueType>(j),
                                  static_cast<itk::IndexValueType>(k) } });
     };
-    for (unsigned int j = 0; j < ny; ++j) // axial
+    const unsigned int widths[3] = { nx, nx, ny };
+    const unsigned int heights[3] = { ny, nz, nz };
+    for (unsigned int v = 0; v < 3; ++v)
+    {
+      views[v].Width = widths[v];
+      views[v].Height = heights[v];
+      views[v].Values.assign(static_cast<std::size_t>(widths[v]) * heights[v], 0.0f);
+    }
+    // Through the centre voxel (nx / 2, ny / 2, nz / 2) of the display grid, superior (largest z) at the top of
+    // the coronal and sagittal views.
+    for (unsigned int j = 0; j < ny; ++j)
     {
       for (unsigned int i = 0; i < nx; ++i)
       {
-        out.Values[i + j * width] = at(i, j, nz / 2);
+        views[0].Values[i + j * nx] = at(i, j, nz / 2);
       }
     }
-    for (unsigned int k = 0; k < nz; ++k) // coronal, superior (largest z) at the top
+    for (unsigned int k = 0; k < nz; ++k)
     {
       for (unsigned int i = 0; i < nx; ++i)
       {
-        out.Values[nx + i + (nz - 1 - k) * width] = at(i, ny / 2, k);
+        views[1].Values[i + (nz - 1 - k) * nx] = at(i, ny / 2, k);
       }
-    }
-    for (unsigned int k = 0; k < nz; ++k) // sagittal
-    {
       for (unsigned int j = 0; j < ny; ++j)
       {
-        out.Values[2 * nx + j + (nz - 1 - k) * width] = at(nx / 2, j, k);
+        views[2].Values[j + (nz - 1 - k) * ny] = at(nx / 2, j, k);
       }
     }
   };
-  fill(f, fixedMontage);
-  fill(m, movingMontage);
+  fill(f, fixedViews);
+  fill(m, movingViews);
 }
 
 // -------------------------------------------------------------------------------------------------------------
@@ -864,18 +858,14 @@ ReadTrack(const std::string & path)
 }
 } // namespace
 
-std::vector<ClinicalRow>
-RunClinicalStudy(const std::vector<ClinicalPair> & pairs, const ClinicalSettings & settings)
+namespace
 {
-  using ImageType = itk::Image<float, 3>;
-  const fs::path out(settings.outputDirectory);
-  CreateDirectories(out.string());
-  CreateDirectories((out / "transforms").string());
-  CreateDirectories((out / "tracking").string());
-  if ((settings.figures && settings.drawChart) || (settings.overlays && settings.drawOverlay))
-  {
-    CreateDirectories((out / "figures").string());
-  }
+using StudyImageType = itk::Image<float, 3>;
+
+/** Every measure and every input checked before the first registration; returns the gold standards. */
+std::vector<Gold>
+CheckClinicalInputs(const std::vector<ClinicalPair> & pairs, const ClinicalSettings & settings)
+{
   for (const auto & m : settings.measures)
   {
     RegistrationOptions o = settings.registration;
@@ -905,6 +895,269 @@ RunClinicalStudy(const std::vector<ClinicalPair> & pairs, const ClinicalSettings
     golds.push_back(ReadGold(p.gold));
   }
 
+  return golds;
+}
+
+/** clinical.csv, clinical.md and clinical_summary.csv from the rows. */
+void
+WriteClinicalTables(const std::vector<ClinicalRow> & rows, const ClinicalSettings & settings, const fs::path & out)
+{
+  std::string csv = ClinicalCsvHeader() + "\n";
+  for (const auto & r : rows)
+  {
+    csv += FormatClinicalCsvRow(r) + "\n";
+  }
+  WriteTextFile((out / "clinical.csv").string(), csv);
+  WriteTextFile((out / "clinical.md").string(), FormatClinicalMarkdown(rows, settings.description));
+  std::string summary = "pair,measure,n,failed,mean_of_means_mm,median_of_medians_mm,max_mm\n";
+  for (const auto & s : SummariseClinicalRows(rows))
+  {
+    summary += CsvField(s.pair) + "," + CsvField(s.measure) + "," + std::to_string(s.count) + "," +
+               std::to_string(s.failures) + "," + Number(s.meanOfMeans) + "," + Number(s.medianOfMedians) + "," +
+               Number(s.maxOfMax) + "\n";
+  }
+  WriteTextFile((out / "clinical_summary.csv").string(), summary);
+}
+
+void
+WriteClinicalJson(const std::vector<ClinicalPair> & pairs, const ClinicalSettings & settings, const fs::path & out)
+{
+  auto json = Json::Object();
+  json.Set("experiment", "clinical");
+  json.Set("description", settings.description);
+  json.Set("date", Today());
+  auto measures = Json::Array();
+  for (const auto & m : settings.measures)
+  {
+    measures.Push(m);
+  }
+  json.Set("measures", measures);
+  auto list = Json::Array();
+  for (const auto & p : pairs)
+  {
+    list.Push(Json::Object()
+                .Set("patient", p.patient)
+                .Set("pair", p.modality)
+                .Set("fixed", p.fixed)
+                .Set("moving", p.moving)
+                .Set("gold", p.gold));
+  }
+  json.Set("pairs", list);
+  auto levels = Json::Array();
+  for (double l : settings.registration.levels)
+  {
+    levels.Push(l);
+  }
+  json.Set("levels_mm", levels);
+  json.Set("bins", settings.registration.bins);
+  json.Set("transform", settings.registration.transform);
+  json.Set("starting_estimate", "image centres aligned, no rotation");
+  json.Set("settings", settings.metadata);
+  WriteTextFile((out / "clinical.json").string(), json.Dump());
+}
+
+/** Register the pair with one measure from the centres aligned; writes the transforms and the track. A failed
+ * registration gives a row with status "failed". */
+ClinicalRow
+RegisterMeasure(const ClinicalPair & pair, const Gold & gold, const StudyImageType * fixed,
+                const StudyImageType * moving, const CornerErrors & startErrors, const std::string & measure,
+                const ClinicalSettings & settings, const fs::path & out)
+{
+  ClinicalRow row;
+  row.patient = pair.patient;
+  row.pair = pair.modality;
+  row.measure = measure;
+  row.hasGold = gold.present;
+  row.startErrors = startErrors;
+  std::string from, to, patientNumber;
+  RireNames(pair, from, to, patientNumber);
+  const std::string   name = SafeName(pair.patient) + "_" + SafeName(pair.modality) + "_" + SafeName(measure);
+  RegistrationOptions options = settings.registration;
+  options.metric = measure;
+  options.progress = nullptr;
+  if (settings.petFWHM > 0.0 && pair.modality.rfind("pet", 0) == 0)
+  {
+    options.fixedFWHM = 1.0;
+    options.movingFWHM = settings.petFWHM;
+  }
+  std::vector<TrackPoint> track;
+  try
+  {
+    const auto   result = RegisterImagesTracked(fixed, moving, options, &track);
+    const auto * t = dynamic_cast<const itk::Transform<double, 3, 3> *>(result.transform.GetPointer());
+    row.finalValue = result.finalValue;
+    row.metricEvaluations = result.metricEvaluations;
+    for (const auto & l : result.levels)
+    {
+      row.iterations += l.iterations;
+    }
+    row.seconds = result.seconds;
+    auto rire = MakeRireTransformation(t, moving, from, to, patientNumber, "tsallis " + measure);
+    if (gold.present)
+    {
+      row.errors = gold.isRire ? CompareRireTransformations(rire, gold.rire)
+                               : CornerErrorsBetweenTransforms(t, gold.transform, moving);
+    }
+    row.rireFile = "transforms/" + name + "_rire.txt";
+    row.transform = "transforms/" + name + ".tfm";
+    WriteRireTransformation(rire, (out / row.rireFile).string());
+    WriteTransform(result.transform, (out / row.transform).string());
+    std::string trackCsv = "level,iteration,value,similarity\n";
+    for (const auto & p : track)
+    {
+      trackCsv += std::to_string(p.level) + "," + std::to_string(p.iteration) + "," + Json::FormatNumber(p.value) +
+                  "," + Json::FormatNumber(-p.value) + "\n";
+    }
+    WriteTextFile((out / "tracking" / (name + ".csv")).string(), trackCsv);
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    row.status = "failed";
+    row.message = ExceptionText(e);
+  }
+  catch (const std::invalid_argument & e)
+  {
+    row.status = "failed";
+    row.message = OneLine(e.what());
+  }
+  return row;
+}
+
+std::string
+ProgressLine(const ClinicalRow & row, std::size_t k, std::size_t todo, double elapsed)
+{
+  std::ostringstream line;
+  line << "[" << k << "/" << todo << "] " << row.patient << " " << row.pair << " " << row.measure << ": ";
+  if (row.status != "ok")
+  {
+    line << "FAILED (" << row.message << ")";
+  }
+  else if (row.hasGold)
+  {
+    line << "mean " << Number(row.errors.mean, 2) << " mm, median " << Number(row.errors.median, 2) << " mm, max "
+         << Number(row.errors.max, 2) << " mm (start " << Number(row.startErrors.mean, 2) << " mm)";
+  }
+  else
+  {
+    line << "wrote " << row.rireFile;
+  }
+  line << ", " << Number(row.seconds, 1) << " s; elapsed " << Number(elapsed, 0) << " s";
+  if (k < todo)
+  {
+    line << ", about " << Number(elapsed / k * (todo - k), 0) << " s left";
+  }
+  return line.str();
+}
+
+/** "CT" for "ct", "PET" for "pet_mr_T1": the moving modality of a pair label, for figure keys. */
+std::string
+MovingModalityName(const std::string & pair)
+{
+  std::string name = pair.substr(0, pair.find('_'));
+  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::toupper(c); });
+  return name.empty() ? std::string("moving") : name;
+}
+
+/** The rows of a pair's overlay figure: before (centres aligned), then every measure with a written transform. */
+std::vector<OverlayFigureRow>
+OverlayRows(const ClinicalPair & pair, const std::vector<ClinicalRow> & rows, const ClinicalSettings & settings,
+            const fs::path & out, const StudyImageType * fixed, const StudyImageType * moving,
+            OrthogonalViews & fixedViews)
+{
+  const auto                    start = CentresAlignedTransform(fixed, moving);
+  const ClinicalRow *           withGold = nullptr;
+  std::vector<OverlayFigureRow> figureRows(1);
+  figureRows[0].title = "before: image centres aligned";
+  for (const auto & measure : settings.measures)
+  {
+    for (const auto & r : rows)
+    {
+      if (r.patient != pair.patient || r.pair != pair.modality || r.measure != measure)
+      {
+        continue;
+      }
+      withGold = r.hasGold ? &r : withGold;
+      if (r.status != "ok" || !fs::is_regular_file(out / r.transform))
+      {
+        continue;
+      }
+      OverlayFigureRow row;
+      row.title = "after " + measure + (r.hasGold ? ": mean corner error " + Number(r.errors.mean, 2) + " mm" : "");
+      const auto      transform = ReadTransform((out / r.transform).string());
+      OrthogonalViews unused;
+      MakeOrthogonalViews(fixed, moving, transform, unused, row.moving, 256);
+      figureRows.push_back(row);
+    }
+  }
+  if (withGold != nullptr)
+  {
+    figureRows[0].title += ": mean corner error " + Number(withGold->startErrors.mean, 2) + " mm";
+  }
+  MakeOrthogonalViews(fixed, moving, start, fixedViews, figureRows[0].moving, 256);
+  return figureRows;
+}
+
+/** The figures of a pair, from the study's files: its tracking chart and its overlay figure. */
+void
+DrawPairFigures(const ClinicalPair & pair, const ClinicalSettings & settings, const fs::path & out,
+                std::vector<ClinicalRow> rows, StudyImageType::ConstPointer fixed, StudyImageType::ConstPointer moving,
+                std::mutex & mutex)
+{
+  const std::string base = SafeName(pair.patient) + "_" + SafeName(pair.modality);
+  if (settings.figures && settings.drawChart)
+  {
+    std::vector<MeasureTrack> tracks;
+    for (const auto & measure : settings.measures)
+    {
+      MeasureTrack t;
+      t.measure = measure;
+      for (const auto & p : ReadTrack((out / "tracking" / (base + "_" + SafeName(measure) + ".csv")).string()))
+      {
+        t.levels.push_back(p.level);
+        t.iterations.push_back(p.iteration);
+        t.values.push_back(p.value);
+      }
+      tracks.push_back(t);
+    }
+    const LineChart chart = MakeTrackingChart(
+      "Information measure tracking: " + pair.patient + " " + pair.modality, tracks, settings.registration.levels);
+    if (!chart.Series.empty())
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      settings.drawChart(chart, (out / "figures" / ("tracking_" + base + ".png")).string());
+    }
+  }
+  if (settings.overlays && settings.drawOverlay)
+  {
+    fixed = fixed ? fixed : StudyImageType::ConstPointer(ReadImage<3>(pair.fixed));
+    moving = moving ? moving : StudyImageType::ConstPointer(ReadImage<3>(pair.moving));
+    OrthogonalViews   fixedViews;
+    const auto        figureRows = OverlayRows(pair, rows, settings, out, fixed, moving, fixedViews);
+    const std::string movingName = MovingModalityName(pair.modality);
+    const auto figure = MakeOverlayFigure("Fused overlay: " + pair.patient + " " + pair.modality + " (MR fixed, " +
+                                            movingName + " moving)",
+                                          "MR",
+                                          movingName,
+                                          fixedViews,
+                                          figureRows);
+    std::lock_guard<std::mutex> lock(mutex);
+    settings.drawOverlay(figure, (out / "figures" / ("overlay_" + base + ".png")).string());
+  }
+}
+} // namespace
+
+std::vector<ClinicalRow>
+RunClinicalStudy(const std::vector<ClinicalPair> & pairs, const ClinicalSettings & settings)
+{
+  const fs::path out(settings.outputDirectory);
+  CreateDirectories(out.string());
+  CreateDirectories((out / "transforms").string());
+  CreateDirectories((out / "tracking").string());
+  if ((settings.figures && settings.drawChart) || (settings.overlays && settings.drawOverlay))
+  {
+    CreateDirectories((out / "figures").string());
+  }
+  const std::vector<Gold>  golds = CheckClinicalInputs(pairs, settings);
   const std::string        csvPath = (out / "clinical.csv").string();
   std::vector<ClinicalRow> rows;
   if (fs::is_regular_file(csvPath))
@@ -924,64 +1177,15 @@ RunClinicalStudy(const std::vector<ClinicalPair> & pairs, const ClinicalSettings
       todo += done.count(Key(p.patient, p.modality, m)) ? 0 : 1;
     }
   }
-  std::mutex mutex; // rows, files, log
+  std::mutex mutex; // rows, files, log, figures
   const auto log = [&](const std::string & line) {
     if (settings.log)
     {
       settings.log(line);
     }
   };
-  const auto writeTables = [&]() {
-    std::string csv = ClinicalCsvHeader() + "\n";
-    for (const auto & r : rows)
-    {
-      csv += FormatClinicalCsvRow(r) + "\n";
-    }
-    WriteTextFile(csvPath, csv);
-    WriteTextFile((out / "clinical.md").string(), FormatClinicalMarkdown(rows, settings.description));
-    std::string summary = "pair,measure,n,failed,mean_of_means_mm,median_of_medians_mm,max_mm\n";
-    for (const auto & s : SummariseClinicalRows(rows))
-    {
-      summary += CsvField(s.pair) + "," + CsvField(s.measure) + "," + std::to_string(s.count) + "," +
-                 std::to_string(s.failures) + "," + Number(s.meanOfMeans) + "," + Number(s.medianOfMedians) + "," +
-                 Number(s.maxOfMax) + "\n";
-    }
-    WriteTextFile((out / "clinical_summary.csv").string(), summary);
-  };
-  {
-    auto json = Json::Object();
-    json.Set("experiment", "clinical");
-    json.Set("description", settings.description);
-    json.Set("date", Today());
-    auto measures = Json::Array();
-    for (const auto & m : settings.measures)
-    {
-      measures.Push(m);
-    }
-    json.Set("measures", measures);
-    auto list = Json::Array();
-    for (const auto & p : pairs)
-    {
-      list.Push(Json::Object()
-                  .Set("patient", p.patient)
-                  .Set("pair", p.modality)
-                  .Set("fixed", p.fixed)
-                  .Set("moving", p.moving)
-                  .Set("gold", p.gold));
-    }
-    json.Set("pairs", list);
-    auto levels = Json::Array();
-    for (double l : settings.registration.levels)
-    {
-      levels.Push(l);
-    }
-    json.Set("levels_mm", levels);
-    json.Set("bins", settings.registration.bins);
-    json.Set("transform", settings.registration.transform);
-    json.Set("starting_estimate", "image centres aligned, no rotation");
-    json.Set("settings", settings.metadata);
-    WriteTextFile((out / "clinical.json").string(), json.Dump());
-  }
+  const auto writeTables = [&]() { WriteClinicalTables(rows, settings, out); };
+  WriteClinicalJson(pairs, settings, out);
   log("clinical: " + std::to_string(pairs.size()) + " pairs x " + std::to_string(settings.measures.size()) +
       " measures, " + std::to_string(rows.size()) + " already in " + csvPath + ", " + std::to_string(todo) + " to run");
 
@@ -996,7 +1200,6 @@ RunClinicalStudy(const std::vector<ClinicalPair> & pairs, const ClinicalSettings
 
   const auto runPair = [&](std::size_t pi) {
     const auto &             pair = pairs[pi];
-    const auto &             gold = golds[pi];
     std::vector<std::string> measures;
     {
       std::lock_guard<std::mutex> lock(mutex);
@@ -1008,149 +1211,34 @@ RunClinicalStudy(const std::vector<ClinicalPair> & pairs, const ClinicalSettings
         }
       }
     }
-    const std::string base = SafeName(pair.patient) + "_" + SafeName(pair.modality);
-    const bool        chart = settings.figures && static_cast<bool>(settings.drawChart);
-    const bool        overlay = settings.overlays && static_cast<bool>(settings.drawOverlay);
+    StudyImageType::Pointer fixed, moving;
     if (!measures.empty())
     {
-      const ImageType::Pointer fixed = ReadImage<3>(pair.fixed);
-      const ImageType::Pointer moving = ReadImage<3>(pair.moving);
-      const auto               start = CentresAlignedTransform(fixed, moving);
-      CornerErrors             startErrors;
-      if (gold.present)
+      fixed = ReadImage<3>(pair.fixed);
+      moving = ReadImage<3>(pair.moving);
+      CornerErrors startErrors;
+      if (golds[pi].present)
       {
-        startErrors = ErrorsAgainstGold(gold, start, moving);
+        startErrors = ErrorsAgainstGold(golds[pi], CentresAlignedTransform(fixed, moving), moving);
       }
-      if (overlay)
-      {
-        Slice2D f, m;
-        MakeOrthogonalMontage(fixed, moving, start, f, m, 256);
-        std::lock_guard<std::mutex> lock(mutex);
-        settings.drawOverlay(f, m, (out / "figures" / ("overlay_" + base + "_before.png")).string());
-      }
-      std::string from, to, patientNumber;
-      RireNames(pair, from, to, patientNumber);
       for (const auto & measure : measures)
       {
-        ClinicalRow row;
-        row.patient = pair.patient;
-        row.pair = pair.modality;
-        row.measure = measure;
-        row.hasGold = gold.present;
-        row.startErrors = startErrors;
-        const std::string   name = base + "_" + SafeName(measure);
-        RegistrationOptions options = settings.registration;
-        options.metric = measure;
-        options.progress = nullptr;
-        if (settings.petFWHM > 0.0 && pair.modality.rfind("pet", 0) == 0)
-        {
-          options.fixedFWHM = 1.0;
-          options.movingFWHM = settings.petFWHM;
-        }
-        std::vector<TrackPoint> track;
-        try
-        {
-          const auto   result = RegisterImagesTracked(fixed, moving, options, &track);
-          const auto * t = dynamic_cast<const itk::Transform<double, 3, 3> *>(result.transform.GetPointer());
-          row.finalValue = result.finalValue;
-          row.metricEvaluations = result.metricEvaluations;
-          for (const auto & l : result.levels)
-          {
-            row.iterations += l.iterations;
-          }
-          row.seconds = result.seconds;
-          auto rire = MakeRireTransformation(t, moving, from, to, patientNumber, "tsallis " + measure);
-          if (gold.present)
-          {
-            row.errors = gold.isRire ? CompareRireTransformations(rire, gold.rire)
-                                     : CornerErrorsBetweenTransforms(t, gold.transform, moving);
-          }
-          row.rireFile = "transforms/" + name + "_rire.txt";
-          row.transform = "transforms/" + name + ".tfm";
-          WriteRireTransformation(rire, (out / row.rireFile).string());
-          WriteTransform(result.transform, (out / row.transform).string());
-          std::string trackCsv = "level,iteration,value,similarity\n";
-          for (const auto & p : track)
-          {
-            trackCsv += std::to_string(p.level) + "," + std::to_string(p.iteration) + "," +
-                        Json::FormatNumber(p.value) + "," + Json::FormatNumber(-p.value) + "\n";
-          }
-          WriteTextFile((out / "tracking" / (name + ".csv")).string(), trackCsv);
-          if (overlay)
-          {
-            Slice2D f, m;
-            MakeOrthogonalMontage(fixed, moving, t, f, m, 256);
-            std::lock_guard<std::mutex> lock(mutex);
-            settings.drawOverlay(f, m, (out / "figures" / ("overlay_" + name + ".png")).string());
-          }
-        }
-        catch (const itk::ExceptionObject & e)
-        {
-          row.status = "failed";
-          row.message = ExceptionText(e);
-        }
-        catch (const std::invalid_argument & e)
-        {
-          row.status = "failed";
-          row.message = OneLine(e.what());
-        }
+        const ClinicalRow row = RegisterMeasure(pair, golds[pi], fixed, moving, startErrors, measure, settings, out);
         std::lock_guard<std::mutex> lock(mutex);
         rows.push_back(row);
         done.insert(Key(row.patient, row.pair, row.measure));
         writeTables();
         const std::size_t k = ++finished;
-        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - studyStart).count();
-        std::ostringstream line;
-        line << "[" << k << "/" << todo << "] " << pair.patient << " " << pair.modality << " " << measure << ": ";
-        if (row.status != "ok")
-        {
-          line << "FAILED (" << row.message << ")";
-        }
-        else if (row.hasGold)
-        {
-          line << "mean " << Number(row.errors.mean, 2) << " mm, median " << Number(row.errors.median, 2) << " mm, max "
-               << Number(row.errors.max, 2) << " mm (start " << Number(row.startErrors.mean, 2) << " mm)";
-        }
-        else
-        {
-          line << "wrote " << row.rireFile;
-        }
-        line << ", " << Number(row.seconds, 1) << " s; elapsed " << Number(elapsed, 0) << " s";
-        if (k < todo)
-        {
-          line << ", about " << Number(elapsed / k * (todo - k), 0) << " s left";
-        }
-        log(line.str());
+        log(ProgressLine(
+          row, k, todo, std::chrono::duration<double>(std::chrono::steady_clock::now() - studyStart).count()));
       }
     }
-    if (chart)
+    std::vector<ClinicalRow> snapshot;
     {
-      LineChart c;
-      c.Title = "Information measure tracking: " + pair.patient + " " + pair.modality;
-      c.XTitle = "optimiser iteration (all levels)";
-      c.YTitle = "similarity (- metric value)";
-      for (const auto & measure : settings.measures)
-      {
-        const auto track = ReadTrack((out / "tracking" / (base + "_" + SafeName(measure) + ".csv")).string());
-        if (track.size() < 2)
-        {
-          continue;
-        }
-        ChartSeries s;
-        s.Name = measure;
-        for (std::size_t i = 0; i < track.size(); ++i)
-        {
-          s.X.push_back(static_cast<double>(i + 1));
-          s.Y.push_back(-track[i].value);
-        }
-        c.Series.push_back(s);
-      }
-      if (!c.Series.empty())
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        settings.drawChart(c, (out / "figures" / ("tracking_" + base + ".png")).string());
-      }
+      std::lock_guard<std::mutex> lock(mutex);
+      snapshot = rows;
     }
+    DrawPairFigures(pair, settings, out, snapshot, fixed.GetPointer(), moving.GetPointer(), mutex);
   };
   const auto worker = [&]() {
     for (;;)

@@ -33,6 +33,7 @@
 #define tsallisClinical_h
 
 #include "tsallisCommon.h"
+#include "tsallisFigureLayouts.h"
 #include "tsallisFigures.h"
 #include "tsallisRegistration.h"
 #include "tsallisRire.h"
@@ -111,13 +112,13 @@ RegisterImagesTracked(const itk::Image<float, 3> * fixed, const itk::Image<float
 itk::Transform<double, 3, 3>::Pointer
 CentresAlignedTransform(const itk::ImageBase<3> * fixed, const itk::ImageBase<3> * moving);
 
-/** Three orthogonal slices (axial, coronal, sagittal) through the centre of the fixed image's field of view, of
- * fixed and of moving (resampled through fixedToMoving), on a cubic display grid of at most maxSize voxels per
- * axis, placed side by side in one Slice2D each (superior at the top of the coronal and sagittal views). */
+/** Three orthogonal views (axial, coronal, sagittal) through the centre of the fixed image's field of view, of
+ * fixed and of moving (resampled through fixedToMoving), on a grid of one spacing in every direction and at most
+ * maxSize voxels per axis (superior at the top of the coronal and sagittal views). */
 void
-MakeOrthogonalMontage(const itk::Image<float, 3> * fixed, const itk::Image<float, 3> * moving,
-                      const itk::TransformBase * fixedToMoving, Slice2D & fixedMontage, Slice2D & movingMontage,
-                      unsigned int maxSize = 160);
+MakeOrthogonalViews(const itk::Image<float, 3> * fixed, const itk::Image<float, 3> * moving,
+                    const itk::TransformBase * fixedToMoving, OrthogonalViews & fixedViews,
+                    OrthogonalViews & movingViews, unsigned int maxSize = 160);
 
 /** One registration of the study: a row of clinical.csv. */
 struct ClinicalRow
@@ -175,25 +176,24 @@ struct ClinicalSettings
   RegistrationOptions      registration; ///< metric ignored (one run per measure); progress ignored
   unsigned int             jobs{ 1 };
   bool                     figures{ true };  ///< tracking charts (needs drawChart)
-  bool                     overlays{ true }; ///< overlay PNGs (needs drawOverlay)
-  OverlayOptions           overlayOptions;
+  bool                     overlays{ true }; ///< overlay figures (needs drawOverlay)
   /** When > 0: for pairs whose label starts with "pet", resolution matching with the fixed (MR) at 1 mm FWHM and
    * the moving (PET) at this FWHM (mm), as RegistrationOptions::fixedFWHM / movingFWHM. */
   double      petFWHM{ 0.0 };
   std::string description; ///< what was run (for clinical.md and clinical.json)
   Json        metadata;    ///< extra metadata written into clinical.json ("settings")
   /** Progress lines (one per event); may be null. Called from worker threads one at a time. */
-  std::function<void(const std::string &)>                                   log;
-  std::function<void(const Slice2D &, const Slice2D &, const std::string &)> drawOverlay;
-  std::function<void(const LineChart &, const std::string &)>                drawChart;
+  std::function<void(const std::string &)>                      log;
+  std::function<void(const PanelFigure &, const std::string &)> drawOverlay;
+  std::function<void(const LineChart &, const std::string &)>   drawChart;
 };
 
 /** Run (or resume) the study: rows already in DIR/clinical.csv (same patient, pair and measure) are skipped.
  * Writes DIR/clinical.csv (after every registration), DIR/clinical.md, DIR/clinical_summary.csv,
  * DIR/clinical.json, DIR/transforms/<patient>_<pair>_<measure>.tfm and _rire.txt, DIR/tracking/*.csv and, with the
- * callbacks, DIR/figures/tracking_<patient>_<pair>.png and DIR/figures/overlay_<patient>_<pair>_{before,<measure>}
- * .png. Images that cannot be read, or a gold file that cannot be read, throw InputError before any
- * registration. Returns all rows (old and new). */
+ * callbacks, DIR/figures/tracking_<patient>_<pair>.png (MakeTrackingChart) and DIR/figures/overlay_<patient>_<pair>.png
+ * (MakeOverlayFigure: before, then each measure, from the written transforms). Images that cannot be read, or a gold
+ * file that cannot be read, throw InputError before any registration. Returns all rows (old and new). */
 std::vector<ClinicalRow>
 RunClinicalStudy(const std::vector<ClinicalPair> & pairs, const ClinicalSettings & settings);
 

@@ -88,6 +88,28 @@ MakePhantom(const std::string & colin, unsigned int seed, const std::string & di
                           path("pet_truth_rire.txt"));
   WriteTextFile(path("phantom.json"), DescribePhantom(*model, phantom).Dump());
 }
+
+/** What was run, for clinical.md and clinical.json. */
+std::string
+StudyDescription(const tsallis::ClinicalSettings & settings, std::size_t pairs, const std::string & source)
+{
+  using tsallis::Json;
+  std::string measures;
+  for (const auto & m : settings.measures)
+  {
+    measures += (measures.empty() ? "" : ", ") + m;
+  }
+  std::string levels;
+  for (double l : settings.registration.levels)
+  {
+    levels += (levels.empty() ? "" : ", ") + Json::FormatNumber(l);
+  }
+  return std::to_string(pairs) + " pairs from " + source + "; measures " + measures + "; " +
+         settings.registration.transform + " transform, " + std::to_string(settings.registration.bins) +
+         " bins, sampling levels " + levels + " mm, final step finest/" +
+         Json::FormatNumber(settings.registration.finalStepDivisor) +
+         " mm; starting estimate: image centres aligned, no rotation.";
+}
 } // namespace
 
 int
@@ -124,9 +146,8 @@ tsallis::RunClinicalCommand(int argc, char * argv[])
     parser.AddOption("final-step-divisor", "D", "last level ends at step finest/D mm", "256");
     parser.AddOption("transform", "NAME", "euler | versor | similarity | affine", "euler");
     parser.AddOption("pet-fwhm", "MM", "resolution matching for pet* pairs: MR 1 mm, PET this FWHM (0: off)", "0");
-    parser.AddOption("overlay", "MODE", "colour | checker", "colour");
     parser.AddFlag("no-figures", "no tracking charts");
-    parser.AddFlag("no-overlays", "no overlay PNGs");
+    parser.AddFlag("no-overlays", "no overlay figures (one per pair: MR in grey, the moving image's edges on top)");
     parser.AddFlag("quiet", "no progress output");
     if (!parser.Parse(argc, argv))
     {
@@ -161,10 +182,6 @@ tsallis::RunClinicalCommand(int argc, char * argv[])
     catch (const std::invalid_argument & e)
     {
       parser.Fail(e.what());
-    }
-    if (parser.GetChoice("overlay", { "colour", "checker" }) == "checker")
-    {
-      settings.overlayOptions.Mode = OverlayMode::Checkerboard;
     }
     if (parser.IsSet("threads"))
     {
@@ -216,21 +233,7 @@ tsallis::RunClinicalCommand(int argc, char * argv[])
       source = std::to_string(n) + " phantom patients (tsallis phantom, seeds from " + std::to_string(first) +
                "; manifest in phantoms/manifest.csv)";
     }
-    std::string measures;
-    for (const auto & m : settings.measures)
-    {
-      measures += (measures.empty() ? "" : ", ") + m;
-    }
-    std::string levels;
-    for (double l : settings.registration.levels)
-    {
-      levels += (levels.empty() ? "" : ", ") + Json::FormatNumber(l);
-    }
-    settings.description = std::to_string(pairs.size()) + " pairs from " + source + "; measures " + measures + "; " +
-                           settings.registration.transform + " transform, " +
-                           std::to_string(settings.registration.bins) + " bins, sampling levels " + levels +
-                           " mm, final step finest/" + Json::FormatNumber(settings.registration.finalStepDivisor) +
-                           " mm; starting estimate: image centres aligned, no rotation.";
+    settings.description = StudyDescription(settings, pairs.size(), source);
     std::string command = "tsallis clinical";
     for (int i = 0; i < argc; ++i)
     {
@@ -254,10 +257,7 @@ tsallis::RunClinicalCommand(int argc, char * argv[])
     }
     settings.overlays = !parser.GetFlag("no-overlays");
     settings.drawChart = [](const LineChart & c, const std::string & path) { WriteLineChartPng(c, path); };
-    const OverlayOptions overlay = settings.overlayOptions;
-    settings.drawOverlay = [overlay](const Slice2D & f, const Slice2D & m, const std::string & path) {
-      WriteOverlayPng(f, m, path, overlay);
-    };
+    settings.drawOverlay = [](const PanelFigure & f, const std::string & path) { WritePanelFigurePng(f, path); };
     const auto rows = RunClinicalStudy(pairs, settings);
     if (!quiet)
     {
