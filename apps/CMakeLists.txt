@@ -22,7 +22,11 @@ endif()
 
 # Code shared by the subcommands and by the tests of the tool (no VTK here).
 add_library(TsallisTool STATIC
-  tsallis/tsallisCommon.cxx
+  tsallis/tsallisArguments.cxx
+  tsallis/tsallisErrors.cxx
+  tsallis/tsallisFiles.cxx
+  tsallis/tsallisImageIO.cxx
+  tsallis/tsallisJson.cxx
   tsallis/tsallisPhantom.cxx
   tsallis/tsallisRire.cxx
   tsallis/tsallisOverlapStudy.cxx

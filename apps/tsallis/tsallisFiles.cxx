@@ -1,0 +1,210 @@
+/*=========================================================================
+ *  Files of the tsallis tool. See tsallisFiles.h.
+ *=========================================================================*/
+#include "tsallisFiles.h"
+
+#include "itkTransformFactoryBase.h"
+#include "itkTransformFileReader.h"
+#include "itkTransformFileWriter.h"
+
+#include <atomic>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace tsallis
+{
+
+void
+RequireExists(const std::string & path, const char * what)
+{
+  std::error_code ec;
+  if (path.empty())
+  {
+    throw InputError(std::string("no ") + what + " path given");
+  }
+  if (!fs::exists(path, ec))
+  {
+    throw InputError(std::string("cannot read ") + what + " '" + path + "': no such file or directory");
+  }
+}
+
+
+// ---------------------------------------------------------------------------------------------------------
+// Safe output
+
+void
+CheckNotAnInput(const std::string & commandName, const std::string & outputPath,
+                const std::vector<std::string> & inputs)
+{
+  std::error_code ec;
+  // The output may not exist yet: canonicalise its directory and append the file name.
+  fs::path output = fs::absolute(outputPath, ec);
+  if (fs::exists(output, ec))
+  {
+    output = fs::canonical(output, ec);
+  }
+  else
+  {
+    const fs::path parent = fs::weakly_canonical(output.parent_path(), ec);
+    output = parent / output.filename();
+  }
+  for (const auto & input : inputs)
+  {
+    std::error_code inputError;
+    if (input.empty() || !fs::exists(input, inputError))
+    {
+      continue;
+    }
+    const fs::path canonicalInput = fs::canonical(input, inputError);
+    bool           same = !inputError && canonicalInput == output;
+    if (!same && fs::exists(output, ec))
+    {
+      same = fs::equivalent(output, canonicalInput, ec);
+    }
+    if (same)
+    {
+      throw UsageError(commandName + ": refusing to write '" + outputPath + "' over the input '" + input + "'");
+    }
+  }
+}
+
+void
+CreateDirectories(const std::string & directory)
+{
+  std::error_code ec;
+  if (directory.empty() || fs::is_directory(directory, ec))
+  {
+    return;
+  }
+  fs::create_directories(directory, ec);
+  if (ec || !fs::is_directory(directory))
+  {
+    throw std::runtime_error("cannot create the directory '" + directory + "': " + ec.message());
+  }
+}
+
+void
+WriteAtomically(const std::string & outputPath, const std::function<void(const std::string &)> & writeTo)
+{
+  static std::atomic<unsigned long> counter{ 0 };
+  const fs::path                    output(outputPath);
+  const fs::path                    directory = output.parent_path();
+  std::error_code                   ec;
+  if (!directory.empty() && !fs::is_directory(directory, ec))
+  {
+    throw std::runtime_error("cannot write '" + outputPath + "': the directory '" + directory.string() +
+                             "' does not exist");
+  }
+  if (fs::is_directory(output, ec))
+  {
+    throw std::runtime_error("cannot write '" + outputPath + "': it is a directory");
+  }
+  // Same directory (rename is atomic there), same ending (ITK chooses the format by extension). The host name
+  // keeps processes of different machines apart on a shared file system (job array tasks can share a pid).
+  char host[256] = "host";
+  if (::gethostname(host, sizeof(host)) != 0)
+  {
+    std::strcpy(host, "host");
+  }
+  host[sizeof(host) - 1] = '\0';
+  const std::string temporaryName = ".tsallis-tmp-" + std::string(host) + "-" + std::to_string(::getpid()) + "-" +
+                                    std::to_string(counter++) + "-" + output.filename().string();
+  const fs::path temporary = directory / temporaryName;
+  try
+  {
+    writeTo(temporary.string());
+    if (!fs::exists(temporary, ec))
+    {
+      throw std::runtime_error("cannot write '" + outputPath + "': the writer produced no file");
+    }
+    fs::rename(temporary, output, ec);
+    if (ec)
+    {
+      throw std::runtime_error("cannot write '" + outputPath + "': " + ec.message());
+    }
+  }
+  catch (...)
+  {
+    fs::remove(temporary, ec);
+    throw;
+  }
+}
+
+void
+WriteTextFile(const std::string & path, const std::string & text)
+{
+  WriteAtomically(path, [&text, &path](const std::string & temporary) {
+    std::ofstream out(temporary, std::ios::binary);
+    out << text;
+    out.close();
+    if (!out)
+    {
+      throw std::runtime_error("cannot write '" + path + "'");
+    }
+  });
+}
+
+std::string
+ReadTextFile(const std::string & path)
+{
+  RequireExists(path, "file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+  {
+    throw InputError("cannot read file '" + path + "'");
+  }
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Transforms
+
+void
+WriteTransform(const TransformBaseType * transform, const std::string & path)
+{
+  WriteAtomically(path, [transform, &path](const std::string & temporary) {
+    try
+    {
+      auto writer = itk::TransformFileWriterTemplate<double>::New();
+      writer->SetInput(transform);
+      writer->SetFileName(temporary);
+      writer->Update();
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      throw std::runtime_error("cannot write transform '" + path + "': " + ExceptionText(e));
+    }
+  });
+}
+
+TransformBaseType::Pointer
+ReadTransform(const std::string & path)
+{
+  RequireExists(path, "transform");
+  itk::TransformFactoryBase::RegisterDefaultTransforms();
+  try
+  {
+    auto reader = itk::TransformFileReaderTemplate<double>::New();
+    reader->SetFileName(path);
+    reader->Update();
+    const auto * list = reader->GetTransformList();
+    if (list->empty())
+    {
+      throw InputError("cannot read transform '" + path + "': the file holds no transform");
+    }
+    return list->front();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw InputError("cannot read transform '" + path + "': " + ExceptionText(e));
+  }
+}
+
+} // namespace tsallis

@@ -1,0 +1,66 @@
+/*=========================================================================
+ *  Files of the tsallis tool: output written completely or not at all,
+ *  never over an input; text files; ITK transform files.
+ *=========================================================================*/
+#ifndef tsallisFiles_h
+#define tsallisFiles_h
+
+#include "tsallisErrors.h"
+
+#include "itkTransformBase.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace tsallis
+{
+
+// ---------------------------------------------------------------------------------------------------------
+// Safe output
+
+/** Throws UsageError("<commandName>: refusing to write '<output>' over the input '<input>'") when output and one
+ * of the inputs name the same file (compared as canonical paths; inputs that do not exist are ignored). */
+void
+CheckNotAnInput(const std::string & commandName, const std::string & outputPath,
+                const std::vector<std::string> & inputPaths);
+
+/** Write a file completely or not at all: writeTo(temporaryPath) writes a temporary file in the SAME directory
+ * whose name ends like outputPath (so ITK picks the same format from the extension), which is then renamed over
+ * outputPath. On any exception the temporary file is removed and the exception rethrown. */
+void
+WriteAtomically(const std::string & outputPath, const std::function<void(const std::string &)> & writeTo);
+
+/** Create the directory (and its parents) when needed; throws std::runtime_error on failure. */
+void
+CreateDirectories(const std::string & directory);
+
+/** Throws InputError("cannot read <what> '<path>': no such file or directory") when path does not exist, and
+ * InputError("no <what> path given") when it is empty. */
+void
+RequireExists(const std::string & path, const char * what);
+
+void
+WriteTextFile(const std::string & path, const std::string & text);
+
+/** Read a whole text file; throws InputError when it cannot be read. */
+std::string
+ReadTextFile(const std::string & path);
+
+// ---------------------------------------------------------------------------------------------------------
+// Transforms (ITK transform files: .tfm/.txt (legacy text), .h5/.hdf5 (HDF5), .mat (Matlab))
+
+using TransformBaseType = itk::TransformBaseTemplate<double>;
+
+/** Write one transform (a CompositeTransform is written with its components). Atomic, see WriteAtomically. */
+void
+WriteTransform(const TransformBaseType * transform, const std::string & path);
+
+/** Read the first transform of a transform file (a CompositeTransform when the file holds one). Registers
+ * ITK's default transforms first. Throws InputError on a missing or unreadable file. */
+TransformBaseType::Pointer
+ReadTransform(const std::string & path);
+
+} // namespace tsallis
+
+#endif
