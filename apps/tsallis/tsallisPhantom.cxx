@@ -11,6 +11,7 @@
 #include "itkSmoothingRecursiveGaussianImageFilter.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -317,31 +318,21 @@ RireGeometry(const std::string & modality)
   return g;
 }
 
-TissueModel
-BuildTissueModel(const PhantomImageType * t1, const PhantomImageType * brainImage)
+namespace
 {
-  if (t1 == nullptr || brainImage == nullptr)
-  {
-    throw std::runtime_error("the phantom model needs a T1 and a brain mask");
-  }
-  SameGrid(t1, brainImage);
+/** Step 1 of BuildTissueModel: the brain voxels (brainImage > 0), their T1 values in raster order and their centre of
+ * mass (model physical, mm). */
+void
+SelectBrain(const PhantomImageType * t1, const PhantomImageType * brainImage, std::vector<unsigned char> & brain,
+            std::vector<float> & brainValues, itk::Point<double, 3> & brainCentre)
+{
   const itk::Size<3> size = t1->GetLargestPossibleRegion().GetSize();
   const std::size_t  n = size[0] * size[1] * size[2];
-  const long         nx = static_cast<long>(size[0]);
-  const long         ny = static_cast<long>(size[1]);
-  const long         nz = static_cast<long>(size[2]);
   const float *      t = t1->GetBufferPointer();
   const float *      b = brainImage->GetBufferPointer();
-
-  TissueModel model;
-  auto        t1Copy = AllocateLike<PhantomImageType>(t1, 0.0f);
-  std::copy(t, t + n, t1Copy->GetBufferPointer());
-  model.t1 = t1Copy;
-
-  // 1. Brain classes by 1D k-means.
-  std::vector<unsigned char> brain(n, 0);
-  std::vector<float>         brainValues;
-  itk::Vector<double, 3>     centreSum;
+  brain.assign(n, 0);
+  brainValues.clear();
+  itk::Vector<double, 3> centreSum;
   centreSum.Fill(0.0);
   for (std::size_t i = 0; i < n; ++i)
   {
@@ -366,9 +357,18 @@ BuildTissueModel(const PhantomImageType * t1, const PhantomImageType * brainImag
   }
   for (unsigned int d = 0; d < 3; ++d)
   {
-    model.brainCentre[d] = centreSum[d] / static_cast<double>(brainValues.size());
+    brainCentre[d] = centreSum[d] / static_cast<double>(brainValues.size());
   }
-  double means[3] = { Percentile(brainValues, 0.05), Percentile(brainValues, 0.5), Percentile(brainValues, 0.95) };
+}
+
+/** Step 2: the means of CSF, grey and white matter by 1D k-means on the brain's T1 values, started at their 5th,
+ * 50th and 95th percentiles (at most 50 iterations). */
+std::array<double, 3>
+ThreeClassMeans(const std::vector<float> & brainValues)
+{
+  std::array<double, 3> means = { Percentile(brainValues, 0.05),
+                                  Percentile(brainValues, 0.5),
+                                  Percentile(brainValues, 0.95) };
   for (int iteration = 0; iteration < 50; ++iteration)
   {
     double       sums[3] = { 0, 0, 0 };
@@ -393,19 +393,23 @@ BuildTissueModel(const PhantomImageType * t1, const PhantomImageType * brainImag
       break;
     }
   }
-  model.csfMean = means[0];
-  model.greyMean = means[1];
-  model.whiteMean = means[2];
-  model.airThreshold = 0.25 * model.greyMean;
-  model.darkThreshold = 0.5 * (model.csfMean + model.greyMean);
-  const double csfGrey = 0.5 * (means[0] + means[1]);
-  const double greyWhite = 0.5 * (means[1] + means[2]);
+  return means;
+}
 
-  // 2. Distance to the brain, and the air connected to the outside.
-  const std::vector<float>   distance = ChamferDistance(brain, size, t1->GetSpacing());
-  std::vector<unsigned char> air(n, 0);
+/** Step 3: the air connected to the outside: dark (T1 < airThreshold) voxels more than 8 mm from the brain, flood
+ * filled (6-neighbourhood) from those on the faces of the volume other than its bottom (z = 0). */
+std::vector<unsigned char>
+OutsideAir(const PhantomImageType * t1, const std::vector<unsigned char> & brain, const std::vector<float> & distance,
+           double airThreshold)
+{
+  const itk::Size<3>         size = t1->GetLargestPossibleRegion().GetSize();
+  const long                 nx = static_cast<long>(size[0]);
+  const long                 ny = static_cast<long>(size[1]);
+  const long                 nz = static_cast<long>(size[2]);
+  const float *              t = t1->GetBufferPointer();
+  std::vector<unsigned char> air(brain.size(), 0);
   const auto                 candidate = [&](std::size_t i) {
-    return !brain[i] && !air[i] && t[i] < model.airThreshold && distance[i] > 8.0f;
+    return !brain[i] && !air[i] && t[i] < airThreshold && distance[i] > 8.0f;
   };
   std::vector<std::size_t> stack;
   for (long z = 0; z < nz; ++z)
@@ -447,8 +451,100 @@ BuildTissueModel(const PhantomImageType * t1, const PhantomImageType * brainImag
       }
     }
   }
+  return air;
+}
 
-  // 3. Labels, CT and PET values at 1 mm.
+/** Step 4a: the tissue of one voxel from its T1 value, whether it is brain or outside air, and its distance to the
+ * brain (mm). */
+Tissue
+ClassifyVoxel(const TissueModel & model, float t1Value, bool isBrain, bool isAir, float distance)
+{
+  const double csfGrey = 0.5 * (model.csfMean + model.greyMean);
+  const double greyWhite = 0.5 * (model.greyMean + model.whiteMean);
+  if (isBrain)
+  {
+    return t1Value < csfGrey ? Tissue::CSF : (t1Value < greyWhite ? Tissue::GreyMatter : Tissue::WhiteMatter);
+  }
+  if (isAir)
+  {
+    return Tissue::Air;
+  }
+  if (t1Value < model.darkThreshold)
+  {
+    return distance <= 2.0f ? Tissue::CSF : (distance <= 14.0f ? Tissue::Bone : Tissue::Air);
+  }
+  return Tissue::SoftTissue;
+}
+
+/** Step 4b: the CT value (HU) and the PET uptake of a tissue; bone is denser where the T1 is darker. */
+void
+TissueValues(const TissueModel & model, Tissue tissue, float t1Value, float & ct, float & pet)
+{
+  switch (tissue)
+  {
+    case Tissue::Air:
+      ct = -1000.0f;
+      pet = 0.0f;
+      break;
+    case Tissue::SoftTissue:
+      ct = 40.0f;
+      pet = 2.0f;
+      break;
+    case Tissue::Bone: {
+      const double density = std::clamp((model.darkThreshold - t1Value) / model.darkThreshold, 0.0, 1.0);
+      ct = static_cast<float>(700.0 + 1200.0 * density);
+      pet = 0.5f;
+      break;
+    }
+    case Tissue::CSF:
+      ct = 15.0f;
+      pet = 1.0f;
+      break;
+    case Tissue::GreyMatter:
+      ct = 40.0f;
+      pet = 10.0f;
+      break;
+    case Tissue::WhiteMatter:
+      ct = 25.0f;
+      pet = 3.0f;
+      break;
+  }
+}
+} // namespace
+
+TissueModel
+BuildTissueModel(const PhantomImageType * t1, const PhantomImageType * brainImage)
+{
+  if (t1 == nullptr || brainImage == nullptr)
+  {
+    throw std::runtime_error("the phantom model needs a T1 and a brain mask");
+  }
+  SameGrid(t1, brainImage);
+  const itk::Size<3> size = t1->GetLargestPossibleRegion().GetSize();
+  const std::size_t  n = size[0] * size[1] * size[2];
+  const float *      t = t1->GetBufferPointer();
+
+  TissueModel model;
+  auto        t1Copy = AllocateLike<PhantomImageType>(t1, 0.0f);
+  std::copy(t, t + n, t1Copy->GetBufferPointer());
+  model.t1 = t1Copy;
+
+  // 1, 2. The brain and its classes by 1D k-means.
+  std::vector<unsigned char> brain;
+  std::vector<float>         brainValues;
+  SelectBrain(t1, brainImage, brain, brainValues, model.brainCentre);
+  const std::array<double, 3> means = ThreeClassMeans(brainValues);
+  model.csfMean = means[0];
+  model.greyMean = means[1];
+  model.whiteMean = means[2];
+  model.airThreshold = 0.25 * model.greyMean;
+  model.darkThreshold = 0.5 * (model.csfMean + model.greyMean);
+
+  // 3. Distance to the brain, and the air connected to the outside.
+  const std::vector<float>         distance = ChamferDistance(brain, size, t1->GetSpacing());
+  const std::vector<unsigned char> air = OutsideAir(t1, brain, distance, model.airThreshold);
+
+  // 4. Labels, CT and PET values at 1 mm.
   model.labels = AllocateLike<PhantomLabelImageType>(t1, 0);
   model.ct = AllocateLike<PhantomImageType>(t1, -1000.0f);
   model.pet = AllocateLike<PhantomImageType>(t1, 0.0f);
@@ -457,53 +553,9 @@ BuildTissueModel(const PhantomImageType * t1, const PhantomImageType * brainImag
   float *         pet = model.pet->GetBufferPointer();
   for (std::size_t i = 0; i < n; ++i)
   {
-    Tissue tissue = Tissue::Air;
-    if (brain[i])
-    {
-      tissue = t[i] < csfGrey ? Tissue::CSF : (t[i] < greyWhite ? Tissue::GreyMatter : Tissue::WhiteMatter);
-    }
-    else if (air[i])
-    {
-      tissue = Tissue::Air;
-    }
-    else if (t[i] < model.darkThreshold)
-    {
-      tissue = distance[i] <= 2.0f ? Tissue::CSF : (distance[i] <= 14.0f ? Tissue::Bone : Tissue::Air);
-    }
-    else
-    {
-      tissue = Tissue::SoftTissue;
-    }
+    const Tissue tissue = ClassifyVoxel(model, t[i], brain[i] != 0, air[i] != 0, distance[i]);
     labels[i] = static_cast<unsigned char>(tissue);
-    switch (tissue)
-    {
-      case Tissue::Air:
-        ct[i] = -1000.0f;
-        pet[i] = 0.0f;
-        break;
-      case Tissue::SoftTissue:
-        ct[i] = 40.0f;
-        pet[i] = 2.0f;
-        break;
-      case Tissue::Bone: {
-        const double density = std::clamp((model.darkThreshold - t[i]) / model.darkThreshold, 0.0, 1.0);
-        ct[i] = static_cast<float>(700.0 + 1200.0 * density);
-        pet[i] = 0.5f;
-        break;
-      }
-      case Tissue::CSF:
-        ct[i] = 15.0f;
-        pet[i] = 1.0f;
-        break;
-      case Tissue::GreyMatter:
-        ct[i] = 40.0f;
-        pet[i] = 10.0f;
-        break;
-      case Tissue::WhiteMatter:
-        ct[i] = 25.0f;
-        pet[i] = 3.0f;
-        break;
-    }
+    TissueValues(model, tissue, t[i], ct[i], pet[i]);
   }
   return model;
 }
