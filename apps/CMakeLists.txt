@@ -37,6 +37,11 @@ add_library(TsallisTool STATIC
   tsallis/tsallisText.cxx
   )
 target_include_directories(TsallisTool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tsallis)
+# GDCM itself (tsallisImageIO.cxx reads each DICOM slice once with GDCM's warnings on, which ITK turns off).
+target_include_directories(TsallisTool PRIVATE ${ITKGDCM_INCLUDE_DIRS})
+if(TARGET gdcmDSED) # a system GDCM; ITK's own GDCM links its gdcm::Reader with its ITK libraries
+  target_link_libraries(TsallisTool PRIVATE gdcmDSED)
+endif()
 target_link_libraries(TsallisTool PUBLIC TsallisRegistration ${ITK_LIBRARIES})
 
 # Figures: the only translation unit that includes VTK.

@@ -76,10 +76,14 @@ if(TARGET TsallisTool)
     tsallisRegistrationGTest.cxx
     tsallisClinicalGTest.cxx
     tsallisCaptureRangeGTest.cxx
+    tsallisMalformedInputGTest.cxx
     )
   add_executable(TsallisToolTests ${TsallisToolTests_SRCS})
   target_link_libraries(TsallisToolTests PRIVATE TsallisTool TsallisFigures ${ITK_LIBRARIES} GTest::gtest GTest::gtest_main)
   target_compile_definitions(TsallisToolTests PRIVATE ${TsallisRegistration_TEST_DATA_DEFINES})
+  # tsallisMalformedInputGTest.cxx runs the built tool on malformed binary images.
+  target_compile_definitions(TsallisToolTests PRIVATE TSALLIS_TOOL="$<TARGET_FILE:tsallis>")
+  add_dependencies(TsallisToolTests tsallis)
   gtest_discover_tests(TsallisToolTests PROPERTIES LABELS tool DISCOVERY_TIMEOUT 60)
 
   # Ground-truth 3D validation on the RIRE-like phantom (CT and PET to MR, the Shannon limit of mit/nmit).
@@ -145,6 +149,40 @@ if(TARGET tsallis)
   tsallis_cli_test(singular-direction 2
     "^tsallis register: cannot read image '[^']*singular-direction.mha': its direction cosines are not invertible"
     ARGS register --fixed @grad2d.nrrd --moving @singular-direction.mha --output-transform @out.tfm ABSENT @out.tfm)
+  # Malformed text-format inputs (the binary formats' cases are in tsallisMalformedInputGTest.cxx): refused before
+  # ITK reads a NaN spacing as 1 or MetaIO prints "No such file or directory" for a header it cannot parse.
+  foreach(_tr_ext nii nii.gz mha mhd nrrd png jpg tif bmp)
+    tsallis_cli_test(empty-${_tr_ext} 2
+      "^tsallis register: cannot read image '[^']*empty.${_tr_ext}': the file is empty \\(0 bytes\\)"
+      ARGS register --fixed @grad2d.nrrd --moving @empty.${_tr_ext} --output-transform @out.tfm
+      ABSENT @out.tfm PRESERVE @empty.${_tr_ext} @grad2d.nrrd)
+  endforeach()
+  tsallis_cli_test(mhd-short-raw 2
+    "^tsallis register: cannot read image '[^']*short-raw.mhd': its data stop before the end its header gives \\(MetaImage: M_ReadElementsData: data not read completely ideal = 1024 : actual = 64\\)"
+    ARGS register --fixed @grad2d.nrrd --moving @short-raw.mhd --output-transform @out.tfm ABSENT @out.tfm
+    PRESERVE @short-raw.mhd @short-raw.raw)
+  tsallis_cli_test(mhd-missing-raw 2
+    "^tsallis register: cannot read image '[^']*missing-raw.mhd': its data file 'missing-raw.raw' \\(ElementDataFile\\) does not exist"
+    ARGS register --fixed @missing-raw.mhd --moving @grad2d.nrrd --output-transform @out.tfm ABSENT @out.tfm
+    PRESERVE @missing-raw.mhd)
+  tsallis_cli_test(truncated-nrrd 2
+    "^tsallis register: cannot read image '[^']*truncated.nrrd': it is truncated or corrupt \\(.*NRRD: fread got only 64 1-sized things, not 1024"
+    ARGS register --fixed @grad2d.nrrd --moving @truncated.nrrd --output-transform @out.tfm ABSENT @out.tfm
+    PRESERVE @truncated.nrrd)
+  foreach(_tr_format mha nrrd)
+    tsallis_cli_test(nan-spacing-${_tr_format} 2
+      "^tsallis register: cannot read image '[^']*nan-spacing.${_tr_format}': its spacing along axis 0 is nan; spacings must be finite numbers greater than 0"
+      ARGS register --fixed @grad2d.nrrd --moving @nan-spacing.${_tr_format} --output-transform @out.tfm
+      ABSENT @out.tfm PRESERVE @nan-spacing.${_tr_format})
+  endforeach()
+  tsallis_cli_test(inf-spacing-mha 2
+    "^tsallis register: cannot read image '[^']*inf-spacing.mha': its spacing along axis 1 is inf; spacings must be finite numbers greater than 0"
+    ARGS register --fixed @inf-spacing.mha --moving @grad2d.nrrd --output-transform @out.tfm ABSENT @out.tfm
+    PRESERVE @inf-spacing.mha)
+  tsallis_cli_test(inf-spacing-nrrd 2
+    "^tsallis register: cannot read image '[^']*inf-spacing.nrrd': its spacing along axis 1 is inf; spacings must be finite numbers greater than 0"
+    ARGS register --fixed @grad2d.nrrd --moving @inf-spacing.nrrd --output-transform @out.tfm ABSENT @out.tfm
+    PRESERVE @inf-spacing.nrrd)
   tsallis_cli_test(wrong-dimension 2 "is 2D but the moving image '[^']*grad3d.nrrd' is 3D"
     ARGS register --fixed @grad2d.nrrd --moving @grad3d.nrrd --output-transform @out.tfm ABSENT @out.tfm)
   tsallis_cli_test(q-zero 2 "^tsallis register: the entropic index q must be a number > 0, not '0'"

@@ -12,7 +12,10 @@
 #   const2d.nrrd  2D float 32x32, every pixel 5;          nan2d.nrrd   grad2d with a NaN at index [10, 10]
 #   junk.nii.gz   a text file with an image's name;       far.tfm      a 2D affine transform shifting 10 km
 #   truncated.mha a 32x32 MetaImage whose data stop after 64 of its 1024 bytes;  zero-spacing.mha,
-#   negative-spacing.mha, singular-direction.mha  32x32 MetaImages with that malformed header field
+#   negative-spacing.mha, singular-direction.mha, nan-spacing.mha, inf-spacing.mha  32x32 MetaImages with that
+#   malformed header field;  short-raw.mhd (+ .raw, 64 of 1024 bytes), missing-raw.mhd (no .raw);
+#   truncated.nrrd (64 of 1024 bytes), nan-spacing.nrrd, inf-spacing.nrrd;  empty.EXT  0-byte files for EXT in
+#   nii nii.gz mha mhd nrrd png jpg tif bmp
 foreach(required TOOL WORK_DIR EXPECT_RC EXPECT_STDERR)
   if(NOT DEFINED ${required})
     message(FATAL_ERROR "CheckToolCommand.cmake needs -D${required}=...")
@@ -71,6 +74,26 @@ write_mha(truncated.mha "ElementSpacing = 1 1\n" "${_tr_short_data}")
 write_mha(zero-spacing.mha "ElementSpacing = 0 1\n" "${_tr_full_data}")
 write_mha(negative-spacing.mha "ElementSpacing = 1 -0.5\n" "${_tr_full_data}")
 write_mha(singular-direction.mha "ElementSpacing = 1 1\nTransformMatrix = 1 0 1 0\n" "${_tr_full_data}")
+write_mha(nan-spacing.mha "ElementSpacing = nan 1\n" "${_tr_full_data}")
+write_mha(inf-spacing.mha "ElementSpacing = 1 inf\n" "${_tr_full_data}")
+# A MetaImage header with its data in a separate file: 64 of the 1024 bytes, or no data file at all.
+foreach(_tr_mhd short-raw missing-raw)
+  file(WRITE "${WORK_DIR}/${_tr_mhd}.mhd"
+    "ObjectType = Image\nNDims = 2\nDimSize = 32 32\nElementType = MET_UCHAR\nElementSpacing = 1 1\n"
+    "ElementDataFile = ${_tr_mhd}.raw\n")
+endforeach()
+file(WRITE "${WORK_DIR}/short-raw.raw" "${_tr_short_data}")
+# NRRD: raw data that stop after 64 of 1024 bytes; a spacing of nan (NRRD's "unknown", which ITK reads as 1) or inf.
+function(write_nrrd_header name fields data)
+  file(WRITE "${WORK_DIR}/${name}" "NRRD0004\ntype: uchar\ndimension: 2\nsizes: 32 32\n${fields}\n${data}")
+endfunction()
+write_nrrd_header(truncated.nrrd "spacings: 1 1\nencoding: raw\n" "${_tr_short_data}")
+write_nrrd_header(nan-spacing.nrrd "spacings: nan 1\nencoding: raw\n" "${_tr_full_data}")
+write_nrrd_header(inf-spacing.nrrd "spacings: 1 inf\nencoding: raw\n" "${_tr_full_data}")
+# Empty (0-byte) files of each format.
+foreach(_tr_ext nii nii.gz mha mhd nrrd png jpg tif bmp)
+  file(WRITE "${WORK_DIR}/empty.${_tr_ext}" "")
+endforeach()
 file(WRITE "${WORK_DIR}/far.tfm"
   "#Insight Transform File V1.0\n#Transform 0\nTransform: AffineTransform_double_2_2\n"
   "Parameters: 1 0 0 1 10000 10000\nFixedParameters: 0 0\n")

@@ -4,6 +4,8 @@
 #include "tsallisImageIO.h"
 #include "tsallisFiles.h"
 
+#include "gdcmReader.h"
+#include "gdcmTrace.h"
 #include "itkGDCMImageIO.h"
 #include "itkGDCMSeriesFileNames.h"
 #include "itkImageFileReader.h"
@@ -12,8 +14,14 @@
 #include "itkImageSeriesReader.h"
 #include "itkOutputWindow.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <mutex>
 #include <regex>
@@ -41,15 +49,39 @@ DicomSeriesFiles(const std::string & directory)
   return names->GetFileNames(uids.front());
 }
 
+bool
+EndsWith(const std::string & text, const std::string & ending)
+{
+  return text.size() >= ending.size() && text.compare(text.size() - ending.size(), ending.size(), ending) == 0;
+}
+
+std::string
+LowerCase(std::string text)
+{
+  std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
+  return text;
+}
+
+std::string
+SizeText(const std::vector<std::size_t> & size)
+{
+  std::string text;
+  for (const auto n : size)
+  {
+    text += (text.empty() ? "" : "x") + std::to_string(n);
+  }
+  return text;
+}
+
 /** ITK's NIfTI reader does not notice a gzip stream that ends early (it fills the rest of the image), so read
- * every .gz input through zlib once and require the end of the stream and a matching CRC. */
-void
+ * every .gz input through zlib once and require the end of the stream and a matching CRC. Returns the number of
+ * uncompressed bytes (0 for a file that does not end in .gz). */
+std::uintmax_t
 CheckGzipComplete(const std::string & path)
 {
-  const std::string extension = ".gz";
-  if (path.size() < extension.size() || path.compare(path.size() - extension.size(), extension.size(), extension) != 0)
+  if (!EndsWith(LowerCase(path), ".gz"))
   {
-    return;
+    return 0;
   }
   gzFile file = gzopen(path.c_str(), "rb");
   if (file == nullptr)
@@ -58,8 +90,11 @@ CheckGzipComplete(const std::string & path)
   }
   std::vector<char> buffer(1 << 20);
   int               read = 0;
+  std::uintmax_t    total = 0;
   while ((read = gzread(file, buffer.data(), static_cast<unsigned int>(buffer.size()))) > 0)
-  {}
+  {
+    total += static_cast<std::uintmax_t>(read);
+  }
   int               code = Z_OK;
   const std::string message = gzerror(file, &code);
   gzclose(file);
@@ -67,14 +102,17 @@ CheckGzipComplete(const std::string & path)
   {
     throw InputError("cannot read image '" + path + "': the compressed file is truncated or corrupt (" + message + ")");
   }
+  return total;
 }
 
-/** ITK's NIfTI reader does not notice a short uncompressed .nii either: its pixel data start at byte 352 or later. */
+/** ITK's NIfTI reader does not notice a single-file NIfTI (.nii, or .nii.gz once uncompressed) whose pixel data end
+ * before its header says: it fills the rest of the image. The pixel data start at byte 352 or later. */
 void
-CheckUncompressedNiftiSize(const std::string & path, const ImageInformation & info)
+CheckNiftiDataSize(const std::string & path, const ImageInformation & info, std::uintmax_t uncompressedBytes)
 {
-  const std::string extension = ".nii";
-  if (path.size() < extension.size() || path.compare(path.size() - extension.size(), extension.size(), extension) != 0)
+  const std::string lower = LowerCase(path);
+  const bool        compressed = EndsWith(lower, ".nii.gz");
+  if (!compressed && !EndsWith(lower, ".nii"))
   {
     return;
   }
@@ -85,12 +123,239 @@ CheckUncompressedNiftiSize(const std::string & path, const ImageInformation & in
   }
   const std::uintmax_t expected = 352 + pixels * info.numberOfComponents * info.componentBytes;
   std::error_code      ec;
-  const auto           actual = fs::file_size(path, ec);
+  const auto           actual = compressed ? uncompressedBytes : fs::file_size(path, ec);
   if (!ec && actual < expected)
   {
-    throw InputError("cannot read image '" + path + "': the file is truncated (" + std::to_string(actual) +
-                     " bytes, at least " + std::to_string(expected) + " expected)");
+    throw InputError("cannot read image '" + path + "': the file is truncated (" + std::to_string(actual) + " bytes" +
+                     (compressed ? " once uncompressed" : "") + ", at least " + std::to_string(expected) +
+                     " expected)");
   }
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Header checks done before ITK reads a header: what ITK's readers accept silently (a NaN spacing taken as 1) or
+// refuse with a misleading message (MetaIO's "No such file or directory" for a header it cannot parse).
+
+/** The first bytes of a file (uncompressed through zlib when it ends in .gz). */
+std::string
+FileStart(const std::string & path, std::size_t count)
+{
+  std::string bytes(count, '\0');
+  int         read = 0;
+  if (EndsWith(LowerCase(path), ".gz"))
+  {
+    gzFile file = gzopen(path.c_str(), "rb");
+    if (file == nullptr)
+    {
+      return {};
+    }
+    read = gzread(file, bytes.data(), static_cast<unsigned int>(count));
+    gzclose(file);
+  }
+  else
+  {
+    std::ifstream in(path, std::ios::binary);
+    in.read(bytes.data(), static_cast<std::streamsize>(count));
+    read = static_cast<int>(in.gcount());
+  }
+  bytes.resize(read > 0 ? static_cast<std::size_t>(read) : 0);
+  return bytes;
+}
+
+[[noreturn]] void
+ThrowBadSpacing(const std::string & path, unsigned int axis, const std::string & value)
+{
+  throw InputError("cannot read image '" + path + "': its spacing along axis " + std::to_string(axis) + " is " + value +
+                   "; spacings must be finite numbers greater than 0");
+}
+
+bool
+IsFiniteNumber(const std::string & text)
+{
+  if (text.empty())
+  {
+    return false;
+  }
+  char *       end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  return end == text.c_str() + text.size() && std::isfinite(value);
+}
+
+std::vector<std::string>
+Words(const std::string & text)
+{
+  std::istringstream       in(text);
+  std::vector<std::string> words;
+  for (std::string word; in >> word;)
+  {
+    words.push_back(word);
+  }
+  return words;
+}
+
+/** The text header of a MetaImage (.mha, .mhd): every numeric field must hold finite numbers, and a detached data
+ * file (ElementDataFile other than LOCAL, LIST or a file pattern) must exist. */
+void
+CheckMetaImageHeader(const std::string & path)
+{
+  static const char * numericFields[] = { "NDims",    "DimSize",     "ElementSpacing",   "ElementSize",
+                                          "Offset",   "Position",    "Origin",           "TransformMatrix",
+                                          "Rotation", "Orientation", "CenterOfRotation", "ElementNumberOfChannels" };
+  std::ifstream       in(path, std::ios::binary);
+  std::string         line;
+  for (int lines = 0; lines < 200 && std::getline(in, line); ++lines)
+  {
+    const auto equals = line.find('=');
+    if (equals == std::string::npos)
+    {
+      continue;
+    }
+    const auto        words = Words(line.substr(0, equals));
+    const std::string key = words.empty() ? std::string() : words.front();
+    const std::string value = line.substr(equals + 1);
+    if (key == "ElementDataFile")
+    {
+      const auto data = Words(value);
+      const bool detached = data.size() == 1 && data[0] != "LOCAL" && data[0] != "Local" && data[0] != "local" &&
+                            data[0] != "LIST" && data[0].find('%') == std::string::npos;
+      std::error_code ec;
+      if (detached && !fs::exists(fs::path(path).parent_path() / data[0], ec))
+      {
+        throw InputError("cannot read image '" + path + "': its data file '" + data[0] +
+                         "' (ElementDataFile) does not exist");
+      }
+      return; // the data follow
+    }
+    for (const char * field : numericFields)
+    {
+      if (key != field)
+      {
+        continue;
+      }
+      const auto numbers = Words(value);
+      for (std::size_t i = 0; i < numbers.size(); ++i)
+      {
+        if (!IsFiniteNumber(numbers[i]))
+        {
+          if (key == "ElementSpacing" || key == "ElementSize")
+          {
+            ThrowBadSpacing(path, static_cast<unsigned int>(i), numbers[i]);
+          }
+          throw InputError("cannot read image '" + path + "': its header field " + key + " =" + value + " holds '" +
+                           numbers[i] + "', not a finite number");
+        }
+      }
+    }
+  }
+}
+
+/** The text header of a NRRD (.nrrd, .nhdr): NRRD allows a spacing of "nan" (unknown), which ITK reads as 1. */
+void
+CheckNrrdHeader(const std::string & path)
+{
+  std::ifstream in(path, std::ios::binary);
+  std::string   line;
+  for (int lines = 0; lines < 200 && std::getline(in, line) && !line.empty() && line != "\r"; ++lines)
+  {
+    const std::string field = "spacings:";
+    if (line.compare(0, field.size(), field) != 0)
+    {
+      continue;
+    }
+    const auto values = Words(line.substr(field.size()));
+    for (std::size_t i = 0; i < values.size(); ++i)
+    {
+      if (!IsFiniteNumber(values[i]))
+      {
+        ThrowBadSpacing(path, static_cast<unsigned int>(i), values[i]);
+      }
+    }
+  }
+}
+
+/** The binary header of a NIfTI-1 (.nii, .nii.gz, .hdr): the NIfTI library replaces a non-finite pixdim by 1. */
+void
+CheckNiftiHeader(const std::string & path)
+{
+  const std::string header = FileStart(path, 348);
+  if (header.size() < 348)
+  {
+    return; // not a NIfTI-1 header; ITK's reader says what is wrong
+  }
+  const auto read32 = [&header](std::size_t offset, bool swap) {
+    std::uint32_t value = 0;
+    std::memcpy(&value, header.data() + offset, 4);
+    return swap ? ((value >> 24) | ((value >> 8) & 0xff00u) | ((value << 8) & 0xff0000u) | (value << 24)) : value;
+  };
+  const auto read16 = [&header](std::size_t offset, bool swap) {
+    std::uint16_t value = 0;
+    std::memcpy(&value, header.data() + offset, 2);
+    return static_cast<std::int16_t>(swap ? static_cast<std::uint16_t>((value >> 8) | (value << 8)) : value);
+  };
+  bool swap = false;
+  if (read32(0, false) != 348)
+  {
+    swap = true;
+    if (read32(0, true) != 348)
+    {
+      return; // NIfTI-2 or not NIfTI
+    }
+  }
+  const int dimensions = read16(40, swap);
+  for (int d = 1; d <= std::min(dimensions, 7); ++d)
+  {
+    const std::uint32_t bits = read32(76 + 4 * static_cast<std::size_t>(d), swap);
+    float               pixdim = 0.0f;
+    std::memcpy(&pixdim, &bits, 4);
+    if (!std::isfinite(pixdim))
+    {
+      std::ostringstream value;
+      value << pixdim;
+      ThrowBadSpacing(path, static_cast<unsigned int>(d - 1), value.str());
+    }
+  }
+}
+
+/** What ITK's readers would accept silently or refuse with a misleading message; an empty file. */
+void
+CheckFileBeforeReading(const std::string & path)
+{
+  std::error_code ec;
+  if (fs::is_regular_file(path, ec) && fs::file_size(path, ec) == 0 && !ec)
+  {
+    throw InputError("cannot read image '" + path + "': the file is empty (0 bytes)");
+  }
+  const std::string lower = LowerCase(path);
+  if (EndsWith(lower, ".mha") || EndsWith(lower, ".mhd"))
+  {
+    CheckMetaImageHeader(path);
+  }
+  else if (EndsWith(lower, ".nrrd") || EndsWith(lower, ".nhdr"))
+  {
+    CheckNrrdHeader(path);
+  }
+  else if (EndsWith(lower, ".nii") || EndsWith(lower, ".nii.gz") || EndsWith(lower, ".hdr"))
+  {
+    CheckNiftiHeader(path);
+  }
+}
+
+/** An ITK reader's exception as one line: without ITK's "itk::ERROR: Class(0x...): " inside it, and of Teem's
+ * chain of "[nrrd] function: trouble" lines only the last, which says what is wrong. */
+std::string
+ReaderErrorText(const itk::ExceptionObject & e)
+{
+  std::string text =
+    std::regex_replace(ExceptionText(e), std::regex(R"(itk::ERROR: [A-Za-z0-9_:]*\(0x[0-9A-Fa-f]+\): )"), "");
+  const auto last = text.rfind("[nrrd] ");
+  if (last != std::string::npos)
+  {
+    const std::string reason = text.substr(last + 7);
+    const auto        colon = reason.find(": ");
+    text =
+      "NRRD: " + (colon != std::string::npos && reason.compare(0, 1, "_") == 0 ? reason.substr(colon + 2) : reason);
+  }
+  return text;
 }
 
 unsigned int
@@ -103,6 +368,7 @@ EffectiveDimension(const std::vector<std::size_t> & size)
   }
   return dimension;
 }
+
 // Spacing and direction of the axes the image will have: positive finite spacing, an invertible direction.
 void
 CheckGeometry(const std::string & path, const ImageInformation & info)
@@ -195,16 +461,22 @@ public:
   std::string
   Text() const
   {
-    std::string text = m_Window->m_Text + ' ' + m_Cerr.str();
-    text = std::regex_replace(text, std::regex("WARNING: In [^\\n]*, line [0-9]+\\s*"), "");
+    return Clean(m_Window->m_Text + ' ' + m_Cerr.str());
+  }
+
+private:
+  static std::string
+  Clean(std::string text)
+  {
+    // ITK: "WARNING: In file, line N"; GDCM: "Warning: In file, line N, function signature".
+    text =
+      std::regex_replace(text, std::regex("(WARNING|Warning): In [^\\n]*, line [0-9]+(, function [^\\n]*)?\\s*"), "");
     text = std::regex_replace(text, std::regex("[A-Za-z0-9]+ \\(0x[0-9a-f]+\\): "), "");
     text = std::regex_replace(text, std::regex("\\s+"), " ");
     const auto first = text.find_first_not_of(' ');
     const auto last = text.find_last_not_of(' ');
     return first == std::string::npos ? std::string() : text.substr(first, last - first + 1);
   }
-
-private:
   static std::mutex &
   Mutex()
   {
@@ -217,6 +489,89 @@ private:
   std::ostringstream              m_Cerr;
   std::streambuf *                m_SavedCerr;
 };
+
+/** A 4D image (several volumes) or more is refused before any dimension is compared or any pixel read. */
+void
+CheckAtMost3D(const ImageInformation & info)
+{
+  if (info.dimension <= 3)
+  {
+    return;
+  }
+  std::size_t volumes = 1;
+  for (std::size_t d = 3; d < info.size.size(); ++d)
+  {
+    volumes *= info.size[d];
+  }
+  throw InputError("cannot read image '" + info.path + "': it is " + std::to_string(info.dimension) + "D (" +
+                   SizeText(info.size) + ", " + std::to_string(volumes) +
+                   " volumes); only a single 2D or 3D image is supported");
+}
+
+/** GDCM reads a slice whose pixel data stop early and fills the rest; it says so only by a warning, which ITK turns
+ * off. So every slice is read once with GDCM's warnings on (and caught), and a short one is refused, named. */
+void
+CheckDicomSlices(const std::string & path, const std::vector<std::string> & files)
+{
+  struct WarningsOn // GDCM's warnings into a string while it exists, restored on every exit
+  {
+    std::ostringstream text;
+    std::ostream &     previousStream = gdcm::Trace::GetWarningStream();
+    const bool         previousFlag = gdcm::Trace::GetWarningFlag();
+    WarningsOn()
+    {
+      gdcm::Trace::SetWarningStream(text);
+      gdcm::Trace::WarningOn();
+    }
+    ~WarningsOn()
+    {
+      gdcm::Trace::SetWarning(previousFlag);
+      gdcm::Trace::SetWarningStream(previousStream);
+    }
+  };
+  std::string problem;
+  std::string slice;
+  {
+    WarningsOn warnings;
+    for (const auto & file : files)
+    {
+      warnings.text.str("");
+      gdcm::Reader reader;
+      reader.SetFileName(file.c_str());
+      if (!reader.Read())
+      {
+        problem = "GDCM cannot read it";
+      }
+      else if (warnings.text.str().find("Incomplete Pixel Data") != std::string::npos)
+      {
+        problem = "its pixel data stop before the end its header gives";
+      }
+      if (!problem.empty())
+      {
+        slice = file;
+        break;
+      }
+    }
+  }
+  if (!problem.empty())
+  {
+    throw InputError("cannot read image '" + path + "': its slice '" + slice + "' is truncated or corrupt (" + problem +
+                     ")");
+  }
+}
+
+/** ITK's series reader only warns about slices that are not evenly spaced (a slice missing). */
+void
+CheckDicomSpacingWarning(const std::string & path, const std::vector<std::string> & files,
+                         const ReaderDiagnostics & diagnostics)
+{
+  const std::string printed = diagnostics.Text();
+  if (printed.find("Non uniform sampling or missing slices") != std::string::npos)
+  {
+    throw InputError("cannot read image '" + path + "': its " + std::to_string(files.size()) +
+                     " slices are not evenly spaced (a slice missing or unreadable?) (" + printed + ")");
+  }
+}
 } // namespace
 
 ImageInformation
@@ -242,10 +597,12 @@ ReadImageInformation(const std::string & path)
     }
     else
     {
+      CheckFileBeforeReading(path);
       io = itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::ImageIOFactory::ReadMode);
       if (!io)
       {
-        throw InputError("cannot read image '" + path + "': no ITK image reader recognises this file");
+        throw InputError("cannot read image '" + path +
+                         "': no ITK image reader recognises this file (not an image, or truncated?)");
       }
     }
     io->SetFileName(file);
@@ -273,7 +630,7 @@ ReadImageInformation(const std::string & path)
   catch (const itk::ExceptionObject & e)
   {
     const std::string printed = diagnostics.Text();
-    throw InputError("cannot read image '" + path + "': " + ExceptionText(e) +
+    throw InputError("cannot read image '" + path + "': " + ReaderErrorText(e) +
                      (printed.empty() ? "" : " (" + printed + ")"));
   }
   return info;
@@ -288,8 +645,12 @@ GetImageDimension(const std::string & path)
 unsigned int
 GetCommonImageDimension(const std::string & fixedPath, const std::string & movingPath)
 {
-  const unsigned int fixedDimension = GetImageDimension(fixedPath);
-  const unsigned int movingDimension = GetImageDimension(movingPath);
+  const ImageInformation fixedInformation = ReadImageInformation(fixedPath);
+  const ImageInformation movingInformation = ReadImageInformation(movingPath);
+  CheckAtMost3D(fixedInformation);
+  CheckAtMost3D(movingInformation);
+  const unsigned int fixedDimension = fixedInformation.dimension;
+  const unsigned int movingDimension = movingInformation.dimension;
   if (fixedDimension != movingDimension)
   {
     throw InputError("the fixed image '" + fixedPath + "' is " + std::to_string(fixedDimension) +
@@ -310,6 +671,7 @@ ReadImage(const std::string & path)
 {
   using ImageType = itk::Image<float, VDimension>;
   const ImageInformation info = ReadImageInformation(path);
+  CheckAtMost3D(info);
   if (info.dimension > VDimension)
   {
     throw InputError("cannot read image '" + path + "' as " + std::to_string(VDimension) + "D: it is " +
@@ -324,8 +686,7 @@ ReadImage(const std::string & path)
   CheckGeometry(path, info);
   if (!info.isDicomSeries)
   {
-    CheckGzipComplete(path);
-    CheckUncompressedNiftiSize(path, info);
+    CheckNiftiDataSize(path, info, CheckGzipComplete(path));
   }
   const ReaderDiagnostics diagnostics;
   try
@@ -333,11 +694,14 @@ ReadImage(const std::string & path)
     typename ImageType::Pointer image;
     if (info.isDicomSeries)
     {
-      auto reader = itk::ImageSeriesReader<ImageType>::New();
+      const auto files = DicomSeriesFiles(path);
+      auto       reader = itk::ImageSeriesReader<ImageType>::New();
       reader->SetImageIO(itk::GDCMImageIO::New());
-      reader->SetFileNames(DicomSeriesFiles(path));
+      CheckDicomSlices(path, files);
+      reader->SetFileNames(files);
       reader->Update();
       image = reader->GetOutput();
+      CheckDicomSpacingWarning(path, files, diagnostics);
     }
     else
     {
@@ -359,8 +723,8 @@ ReadImage(const std::string & path)
   catch (const itk::ExceptionObject & e)
   {
     const std::string printed = diagnostics.Text();
-    throw InputError("cannot read image '" + path + "' (truncated or corrupt?): " + ExceptionText(e) +
-                     (printed.empty() ? "" : " (" + printed + ")"));
+    throw InputError("cannot read image '" + path + "': it is truncated or corrupt (" + ReaderErrorText(e) +
+                     (printed.empty() ? "" : "; " + printed) + ")");
   }
 }
 
