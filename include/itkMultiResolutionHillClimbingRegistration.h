@@ -178,6 +178,39 @@ public:
   itkSetConstObjectMacro(InitialTransform, InitialTransformType);
   itkGetConstObjectMacro(InitialTransform, InitialTransformType);
 
+  /** A schedule of the pipeline: the pyramid's sampling resolutions (mm, coarsest first), the last level's final
+   * step (finest resolution / finalStepDivisor) and the edge of the cubic voxels of the pre-processing (0: the
+   * finest resolution). */
+  struct Schedule
+  {
+    std::string         name;
+    std::vector<double> samplingResolutions;
+    double              finalStepDivisor{ 256.0 };
+    double              voxelSize{ 0.0 };
+  };
+
+  /** The named schedules:
+   * - "paper" (the default): 6, 3, 1.5 mm, final step 1.5/256 mm, 1.5 mm voxels; the paper's, whose capture
+   *   range the validation study measures;
+   * - "fast": 4, 2 mm, final step 2/32 mm, 2 mm voxels: about a quarter of the paper's samples at each level and
+   *   three fewer halvings of the last step (see the README's comparison with elastix for its time and accuracy).
+   * Throws itk::ExceptionObject for any other name. */
+  static Schedule
+  GetPresetSchedule(const std::string & name);
+
+  /** The names GetPresetSchedule() accepts, "paper" first. */
+  static std::vector<std::string>
+  GetPresetScheduleNames();
+
+  /** Sets SamplingResolutions, FinalStepDivisor and VoxelSize from a schedule (checked as each setter checks). */
+  void
+  SetSchedule(const Schedule & schedule);
+
+  /** The current SamplingResolutions, FinalStepDivisor and VoxelSize, named after the preset they equal, or
+   * "custom". */
+  Schedule
+  GetSchedule() const;
+
   /** Sampling resolutions of the pyramid, coarsest first, in mm; positive and non-increasing. Default 6, 3, 1.5. */
   void
   SetSamplingResolutions(const std::vector<double> & resolutions);

@@ -73,6 +73,66 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::MultiResolut
 }
 
 template <typename TFixedImage, typename TMovingImage>
+auto
+MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetPresetSchedule(const std::string & name)
+  -> Schedule
+{
+  if (name == "paper")
+  {
+    return Schedule{ "paper", { 6.0, 3.0, 1.5 }, 256.0, 0.0 };
+  }
+  if (name == "fast")
+  {
+    return Schedule{ "fast", { 4.0, 2.0 }, 32.0, 0.0 };
+  }
+  itkGenericExceptionMacro("Unknown schedule preset '" << name << "': the presets are paper and fast.");
+}
+
+template <typename TFixedImage, typename TMovingImage>
+std::vector<std::string>
+MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetPresetScheduleNames()
+{
+  return { "paper", "fast" };
+}
+
+template <typename TFixedImage, typename TMovingImage>
+void
+MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::SetSchedule(const Schedule & schedule)
+{
+  if (!(schedule.finalStepDivisor >= 1.0) || !std::isfinite(schedule.finalStepDivisor))
+  {
+    itkExceptionMacro("The final step divisor must be a finite number of at least 1, not "
+                      << schedule.finalStepDivisor);
+  }
+  if (!(schedule.voxelSize >= 0.0) || !std::isfinite(schedule.voxelSize))
+  {
+    itkExceptionMacro("The voxel size must be 0 (the finest resolution) or a positive finite number, not "
+                      << schedule.voxelSize);
+  }
+  this->SetSamplingResolutions(schedule.samplingResolutions);
+  this->SetFinalStepDivisor(schedule.finalStepDivisor);
+  this->SetVoxelSize(schedule.voxelSize);
+}
+
+template <typename TFixedImage, typename TMovingImage>
+auto
+MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetSchedule() const -> Schedule
+{
+  Schedule current{ "custom", m_SamplingResolutions, m_FinalStepDivisor, m_VoxelSize };
+  for (const auto & name : GetPresetScheduleNames())
+  {
+    const Schedule preset = GetPresetSchedule(name);
+    if (preset.samplingResolutions == current.samplingResolutions &&
+        preset.finalStepDivisor == current.finalStepDivisor && preset.voxelSize == current.voxelSize)
+    {
+      current.name = name;
+      break;
+    }
+  }
+  return current;
+}
+
+template <typename TFixedImage, typename TMovingImage>
 void
 MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::SetSamplingResolutions(
   const std::vector<double> & resolutions)

@@ -21,6 +21,7 @@
 #include "itkImage.h"
 #include "itkImageRegionIteratorWithIndex.h"
 #include "itkImageRegistrationMethodv4.h"
+#include "itkMultiThreaderBase.h"
 #include "itkMeanSquaresImageToImageMetricv4.h"
 #include "itkMultiResolutionHillClimbingRegistration.h"
 #include "itkNormalizedTsallisMutualInformationImageToImageMetricv4.h"
@@ -845,4 +846,70 @@ TEST(MultiResolutionHillClimbingRegistration, NamesTheFirstNonFiniteInputVoxel)
 
   // The same images without the bad voxels register (the check does not refuse good input).
   EXPECT_EQ(run(MakeBlob(24, 22, 1.0), MakeBlob(24, 22, 1.0)), "");
+}
+
+TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
+{
+  using RegistrationType = itk::MultiResolutionHillClimbingRegistration<ImageType, ImageType>;
+  const auto paper = RegistrationType::GetPresetSchedule("paper");
+  EXPECT_EQ(paper.name, "paper");
+  EXPECT_EQ(paper.samplingResolutions, std::vector<double>({ 6.0, 3.0, 1.5 }));
+  EXPECT_EQ(paper.finalStepDivisor, 256.0);
+  EXPECT_EQ(paper.voxelSize, 0.0);
+  const auto fast = RegistrationType::GetPresetSchedule("fast");
+  EXPECT_EQ(fast.samplingResolutions, std::vector<double>({ 4.0, 2.0 }));
+  EXPECT_EQ(fast.finalStepDivisor, 32.0);
+  EXPECT_EQ(RegistrationType::GetPresetScheduleNames(), std::vector<std::string>({ "paper", "fast" }));
+  EXPECT_THROW(RegistrationType::GetPresetSchedule("quick"), itk::ExceptionObject);
+
+  // A new registration runs the paper's schedule; SetSchedule() sets all three values; a change names it custom.
+  auto registration = RegistrationType::New();
+  EXPECT_EQ(registration->GetSchedule().name, "paper");
+  registration->SetSchedule(fast);
+  EXPECT_EQ(registration->GetSamplingResolutions(), fast.samplingResolutions);
+  EXPECT_EQ(registration->GetFinalStepDivisor(), 32.0);
+  EXPECT_EQ(registration->GetSchedule().name, "fast");
+  registration->SetFinalStepDivisor(64.0);
+  EXPECT_EQ(registration->GetSchedule().name, "custom");
+  auto bad = fast;
+  bad.finalStepDivisor = 0.5;
+  EXPECT_THROW(registration->SetSchedule(bad), itk::ExceptionObject);
+  bad = fast;
+  bad.samplingResolutions = { 2.0, 4.0 };
+  EXPECT_THROW(registration->SetSchedule(bad), itk::ExceptionObject);
+}
+
+// The fast schedule recovers a shift the test applied itself, with the same result for 1 and 2 threads (nearest-bin
+// histograms are integer sums, so the values, and hence the path, do not depend on the work split).
+TEST(MultiResolutionHillClimbingRegistration, FastScheduleRecoversAKnownShiftForAnyThreadCount)
+{
+  using RegistrationType = itk::MultiResolutionHillClimbingRegistration<ImageType, ImageType>;
+  const auto              fixed = MakeBlob(24.0, 22.0, 1.0);
+  const auto              moving = MakeBlob(26.5, 20.75, 1.0); // moving = fixed shifted by (2.5, -1.25) mm
+  std::vector<double>     results[2];
+  const itk::ThreadIdType savedThreads = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  for (unsigned int threads : { 1u, 2u })
+  {
+    itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(threads);
+    auto registration = RegistrationType::New();
+    registration->SetFixedImage(fixed);
+    registration->SetMovingImage(moving);
+    auto metric = itk::NormalizedTsallisMutualInformationImageToImageMetricv4<ImageType>::New();
+    metric->SetNumberOfHistogramBins(32);
+    registration->SetMetric(metric);
+    registration->SetSchedule(RegistrationType::GetPresetSchedule("fast"));
+    registration->Update();
+    EXPECT_EQ(metric->GetNumberOfWorkUnitsUsed(), threads);
+    const auto * transform = registration->GetTransform();
+    // Fixed -> moving: the translation of the blob centre.
+    ImageType::PointType centre;
+    centre[0] = 24.0;
+    centre[1] = 22.0;
+    const auto mapped = transform->TransformPoint(centre);
+    EXPECT_NEAR(mapped[0], 26.5, 0.1);
+    EXPECT_NEAR(mapped[1], 20.75, 0.1);
+    results[threads - 1].assign(transform->GetParameters().begin(), transform->GetParameters().end());
+  }
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(savedThreads);
+  EXPECT_EQ(results[0], results[1]);
 }

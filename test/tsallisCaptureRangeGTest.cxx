@@ -299,6 +299,36 @@ TEST(TsallisCaptureRange, AutoThresholdAndLabels)
   EXPECT_EQ(tsallis::AutoCaptureSuccessThreshold(image), 4.0);
   EXPECT_EQ(tsallis::CaptureMeasureLabel("mit:0.9"), "MIT 0.9");
   EXPECT_EQ(tsallis::CaptureMeasureLabel("nmi"), "NMI");
+  // The paper's "Correlation" row is shown as both of its readings, each under its own name.
+  EXPECT_EQ(tsallis::CaptureMeasureLabel("ecc"), "ECC");
+  EXPECT_EQ(tsallis::CaptureMeasureLabel("ncc"), "NCC");
+}
+
+TEST(TsallisCaptureRange, DefaultMeasuresAndPresetAreRecorded)
+{
+  tsallis::CaptureRangeOptions options;
+  ASSERT_TRUE(tsallis::ParseCaptureRangeArguments(
+    { "--fixed", "f.nii", "--moving", "m.nii", "--truth", "t.tfm", "--out", "o" }, options, nullptr));
+  EXPECT_EQ(options.measures,
+            std::vector<std::string>(
+              { "ecc", "ncc", "mi", "mit:0.9", "mit:1.0", "mit:1.1", "nmi", "nmit:0.9", "nmit:1.0", "nmit:1.1" }));
+  EXPECT_EQ(tsallis::ScheduleName(options.registration), "paper");
+  tsallis::CaptureRangeOptions fast;
+  ASSERT_TRUE(tsallis::ParseCaptureRangeArguments(
+    { "--fixed", "f.nii", "--moving", "m.nii", "--truth", "t.tfm", "--out", "o", "--preset", "fast" }, fast, nullptr));
+  EXPECT_EQ(fast.registration.levels, std::vector<double>({ 4.0, 2.0 }));
+  EXPECT_EQ(tsallis::ScheduleName(fast.registration), "fast");
+  // Every row carries its schedule: the CSV round trip keeps it.
+  tsallis::CaptureRangeRow row;
+  row.measure = "nmi";
+  row.fov = "TF1";
+  row.fovSpec = "0.6";
+  row.startParameters.assign(6, 0.0);
+  row.preset = "fast";
+  tsallis::CaptureRangeRow parsed;
+  ASSERT_TRUE(tsallis::ParseCaptureRangeRow(tsallis::FormatCaptureRangeRow(row), parsed));
+  EXPECT_EQ(parsed.preset, "fast");
+  EXPECT_NE(tsallis::CaptureRangeCsvHeader().find(",preset"), std::string::npos);
 }
 
 TEST(TsallisCaptureRange, BadArgumentsAreUsageErrors)

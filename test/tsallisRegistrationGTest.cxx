@@ -17,6 +17,7 @@
  *=========================================================================*/
 // Registrations with a known ground truth: ITK's classic 2D multi-modal pairs (the misalignment they were made
 // with) and a 3D Colin27 pair misaligned by the test itself.
+#include "tsallisCommon.h"
 #include "tsallisRegistration.h"
 
 #include "itkEuler2DTransform.h"
@@ -25,6 +26,8 @@
 #include "itkImageRegionIterator.h"
 #include "itkLinearInterpolateImageFunction.h"
 #include "itkMatrixOffsetTransformBase.h"
+#include "itkMultiResolutionHillClimbingRegistration.h"
+#include "itkMultiThreaderBase.h"
 #include "itkResampleImageFilter.h"
 #include "itkBinShrinkImageFilter.h"
 
@@ -356,3 +359,75 @@ TEST(Colin27, RecoversARigidMisalignmentThisTestApplied)
   }
 }
 } // namespace
+
+// --preset and the options it sets, as register, capture-range and clinical read them.
+TEST(RegistrationSchedule, PresetsAndTheOptionsThatReplaceThem)
+{
+  auto read = [](const std::vector<std::string> & arguments) {
+    tsallis::ArgumentParser parser("tsallis register", "Register.");
+    tsallis::AddScheduleOptions(parser, "levels");
+    EXPECT_TRUE(parser.Parse(arguments));
+    tsallis::RegistrationOptions options;
+    tsallis::ReadScheduleOptions(parser, "levels", options);
+    return options;
+  };
+  const auto paper = read({});
+  EXPECT_EQ(paper.preset, "paper");
+  EXPECT_EQ(paper.levels, std::vector<double>({ 6.0, 3.0, 1.5 }));
+  EXPECT_EQ(paper.finalStepDivisor, 256.0);
+  EXPECT_EQ(tsallis::ScheduleName(paper), "paper");
+  const auto fast = read({ "--preset", "fast" });
+  EXPECT_EQ(fast.levels, std::vector<double>({ 4.0, 2.0 }));
+  EXPECT_EQ(fast.finalStepDivisor, 32.0);
+  EXPECT_EQ(tsallis::ScheduleName(fast), "fast");
+  const auto custom = read({ "--preset", "fast", "--levels", "3,1.5" });
+  EXPECT_EQ(custom.levels, std::vector<double>({ 3.0, 1.5 }));
+  EXPECT_EQ(custom.finalStepDivisor, 32.0);
+  EXPECT_EQ(tsallis::ScheduleName(custom), "custom");
+  EXPECT_EQ(tsallis::ScheduleName(read({ "--final-step-divisor", "256" })), "paper");
+  try
+  {
+    read({ "--preset", "quick" });
+    ADD_FAILURE() << "an unknown preset was accepted";
+  }
+  catch (const tsallis::UsageError & e)
+  {
+    EXPECT_EQ(std::string(e.what()), "tsallis register: --preset must be one of paper, fast, got 'quick'");
+  }
+}
+
+// The fast preset on ITK's 2D pair: the schedule is recorded, the result agrees with the Software Guide's, and it is
+// the same for 1 and 2 threads.
+TEST(RegistrationSchedule, FastPresetOnTheClassicPairForOneAndTwoThreads)
+{
+  itk::Image<float, 2>::Pointer fixed, moving;
+  if (!ReadClassicPair(fixed, moving))
+  {
+    return;
+  }
+  tsallis::RegistrationOptions options;
+  options.metric = "nmi";
+  const auto schedule = itk::MultiResolutionHillClimbingRegistration<itk::Image<float, 2>>::GetPresetSchedule("fast");
+  options.levels = schedule.samplingResolutions;
+  options.finalStepDivisor = schedule.finalStepDivisor;
+  options.voxelSize = schedule.voxelSize;
+  std::vector<double>     parameters[2];
+  const itk::ThreadIdType saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  for (unsigned int threads : { 1u, 2u })
+  {
+    itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(threads);
+    const auto result = tsallis::RegisterImages<2>(fixed, moving, options);
+    EXPECT_EQ(result.schedule, "fast");
+    EXPECT_EQ(result.levels.size(), 2u);
+    const auto * found = AsMatrixOffset<2>(result);
+    ASSERT_NE(found, nullptr);
+    auto truth = SoftwareGuideTruth();
+    std::cout << "fast preset, " << threads << " thread(s): corner error " << CornerError<2>(fixed, found, truth)
+              << " mm, " << result.metricEvaluations << " evaluations\n";
+    EXPECT_NEAR(Angle2D(found) / degree, 10.0, 0.5);
+    EXPECT_LT(CornerError<2>(fixed, found, truth), 1.5);
+    parameters[threads - 1] = result.parameters;
+  }
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(saved);
+  EXPECT_EQ(parameters[0], parameters[1]);
+}

@@ -10,12 +10,14 @@
 #     THREADS     (default: all cores) given to every method;
 #     SEEDS       phantom seeds (default "1");
 #     MODALITIES  moving images, "ct" and/or "pet" (default "ct");
-#     METHODS     which methods to run, in this order (default "tsallis elastix mattes-rsgd mattes-hc").
+#     METHODS     which methods to run, in this order (default "tsallis elastix mattes-rsgd mattes-hc"; also
+#                 tsallis-fast).
 #
 # A pair: `tsallis phantom --out WORK_DIR/phantom-SEED --seed SEED` (RIRE-like MR, CT and PET built from Colin27,
 # with the true MR -> CT and MR -> PET transforms). Fixed = mr.nii.gz, moving = ct.nii.gz or pet.nii.gz. Methods:
 #   tsallis      this project: the paper's pipeline, `tsallis register --metric nmi` (hill climbing, 64 bins,
 #                levels 6, 3, 1.5 mm; PET with resolution matching --fixed-fwhm mr --moving-fwhm pet);
+#   tsallis-fast the same with `--preset fast` (levels 4, 2 mm, final step 2/32 mm);
 #   elastix      (Debian package elastix, on PATH): rigid EulerTransform, NormalizedMutualInformation, 64 bins,
 #                4 resolutions of a smoothing pyramid, AdaptiveStochasticGradientDescent, 500 iterations per
 #                resolution, 4096 random samples, centres aligned at the start (AutomaticTransformInitialization
@@ -59,8 +61,8 @@ for modality in $modalities; do
 done
 for method in $methods; do
   case $method in
-    tsallis | elastix | mattes-rsgd | mattes-hc) ;;
-    *) echo "compare-peers.sh: METHODS: tsallis elastix mattes-rsgd mattes-hc, not $method" >&2; exit 2 ;;
+    tsallis | tsallis-fast | elastix | mattes-rsgd | mattes-hc) ;;
+    *) echo "compare-peers.sh: METHODS: tsallis tsallis-fast elastix mattes-rsgd mattes-hc, not $method" >&2; exit 2 ;;
   esac
 done
 
@@ -150,6 +152,11 @@ for seed in $seeds; do
             "${extra[@]}" --truth "$truth" --threads "$threads" --output-transform "$out/tsallis-nmi.tfm" \
             --output-json "$out/tsallis-nmi.json"
           results[$method]="tsallis nmi, hill climbing (the paper's)|$out/tsallis-nmi.tfm" ;;
+        tsallis-fast)
+          timed "$out/tsallis-fast.log" "$tsallis" register --fixed "$fixed" --moving "$moving" --metric nmi \
+            --preset fast "${extra[@]}" --truth "$truth" --threads "$threads" --output-transform "$out/tsallis-fast.tfm" \
+            --output-json "$out/tsallis-fast.json"
+          results[$method]="tsallis nmi, --preset fast|$out/tsallis-fast.tfm" ;;
         elastix)
           run_elastix "$out/elastix" "$fixed" "$moving"
           results[$method]="elastix NMI, Euler, ASGD, 4 resolutions|$out/elastix.tfm" ;;

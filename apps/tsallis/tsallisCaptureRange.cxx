@@ -174,7 +174,7 @@ OptionsRecord(const CaptureRangeOptions & options, double successMm)
   }
   const auto & r = options.registration;
   Json         j = Json::Object();
-  j.Set("study", "tsallis capture-range 1")
+  j.Set("study", "tsallis capture-range 2")
     .Set("fixed", CanonicalOrEmpty(options.fixedPath))
     .Set("moving", CanonicalOrEmpty(options.movingPath))
     .Set("truth", CanonicalOrEmpty(options.truthPath))
@@ -185,6 +185,7 @@ OptionsRecord(const CaptureRangeOptions & options, double successMm)
     .Set("seed", options.seed)
     .Set("success_mm", Number(successMm))
     .Set("success_rule", options.successMm > 0.0 ? "given" : "auto")
+    .Set("preset", ScheduleName(r))
     .Set("pyramid", JoinNumbers(r.levels))
     .Set("final_step_divisor", Number(r.finalStepDivisor))
     .Set("bins", r.bins)
@@ -427,15 +428,13 @@ ParseCaptureRangeArguments(const std::vector<std::string> & arguments, CaptureRa
   parser.AddOption("measures",
                    "LIST",
                    "measures (ncc, mi, mit:Q, nmi, nmit:Q, ecc, mattes)",
-                   "ncc,mi,mit:0.9,mit:1.0,mit:1.1,nmi,nmit:0.9,nmit:1.0,nmit:1.1");
+                   "ecc,ncc,mi,mit:0.9,mit:1.0,mit:1.1,nmi,nmit:0.9,nmit:1.0,nmit:1.1");
   parser.AddOption("seed", "N", "seed of the random starts", "1");
   parser.AddOption("success-mm",
                    "MM",
                    "success: mean corner error below MM; auto = max(2, cbrt(moving voxel volume) rounded up to 0.5)",
                    "auto");
-  parser.AddOption(
-    "pyramid", "LIST", "registration sampling resolutions in mm, coarse to fine (the paper's)", "6,3,1.5");
-  parser.AddOption("final-step-divisor", "D", "last level ends at step finest/D mm (the paper: 256)", "256");
+  AddScheduleOptions(parser, "pyramid");
   parser.AddOption("bins", "N", "histogram bins per image", "64");
   parser.AddOption("fixed-fwhm", "MM", "fixed image resolution (FWHM mm, or mr|ct|pet); with --moving-fwhm");
   parser.AddOption("moving-fwhm", "MM", "moving image resolution (FWHM mm, or mr|ct|pet: 1, 1, 8.5 mm)");
@@ -467,8 +466,7 @@ ParseCaptureRangeArguments(const std::vector<std::string> & arguments, CaptureRa
     options.seed = static_cast<unsigned int>(parser.GetInt("seed", 0));
     const std::string success = parser.GetString("success-mm");
     options.successMm = success == "auto" ? 0.0 : parser.GetDouble("success-mm", 0.0, 1e6, true);
-    options.registration.levels = parser.GetDoubleList("pyramid", 0, 0.0, true);
-    options.registration.finalStepDivisor = parser.GetDouble("final-step-divisor", 1.0, 1e9);
+    ReadScheduleOptions(parser, "pyramid", options.registration);
     options.registration.bins = static_cast<unsigned int>(parser.GetInt("bins", 2, 4096));
     options.registration.transform = "euler";
     if (parser.IsSet("fixed-fwhm") != parser.IsSet("moving-fwhm"))
@@ -632,10 +630,6 @@ AutoCaptureSuccessThreshold(const CaptureImageType * moving)
 std::string
 CaptureMeasureLabel(const std::string & measure)
 {
-  if (measure == "ncc")
-  {
-    return "Correlation (ncc)";
-  }
   std::string name = measure.substr(0, measure.find(':'));
   std::string upper;
   for (char c : name)
@@ -654,7 +648,7 @@ CaptureRangeCsvHeader()
 {
   return "index,measure,q,fov,fov_spec,level,start,start_ax,start_ay,start_az,start_tx,start_ty,start_tz,"
          "start_error_mean,final_ax,final_ay,final_az,final_tx,final_ty,final_tz,error_mean,error_max,success,"
-         "metric_evaluations,seconds,status";
+         "metric_evaluations,seconds,status,preset";
 }
 
 std::string
@@ -678,7 +672,7 @@ FormatCaptureRangeRow(const CaptureRangeRow & row)
   std::string status = OneLine(row.status);
   std::replace(status.begin(), status.end(), ',', ';');
   std::replace(status.begin(), status.end(), '"', '\'');
-  os << status;
+  os << status << ',' << row.preset;
   return os.str();
 }
 
@@ -686,7 +680,7 @@ bool
 ParseCaptureRangeRow(const std::string & line, CaptureRangeRow & row)
 {
   const auto f = Split(line, ',');
-  if (f.size() != 26)
+  if (f.size() != 27)
   {
     return false;
   }
@@ -748,7 +742,8 @@ ParseCaptureRangeRow(const std::string & line, CaptureRangeRow & row)
     return false;
   }
   row.status = f[25];
-  return !row.status.empty();
+  row.preset = f[26];
+  return !row.status.empty() && !row.preset.empty();
 }
 
 std::vector<CaptureRangeRow>
@@ -836,9 +831,15 @@ FormatCaptureRangeTable(const CaptureRangeOptions & options, const std::vector<C
        << (fov.widthMm > 0.0 ? Number(fov.widthMm) + " mm" : Number(100.0 * fov.fraction) + "%")
        << (f + 1 < nf ? "," : ".");
   }
-  os << " Registration pyramid " << JoinNumbers(options.registration.levels, "/") << " mm, final step "
+  os << " Registration schedule " << ScheduleName(options.registration) << ": pyramid "
+     << JoinNumbers(options.registration.levels, "/") << " mm, final step "
      << Number(options.registration.levels.back()) << "/" << Number(options.registration.finalStepDivisor)
-     << " mm. Correlation is normalised cross correlation (ncc).\n\n";
+     << " mm. ECC is the entropy correlation coefficient, NCC the normalised cross correlation. Which one is the "
+        "paper's \"Correlation\" row: its text calls the row ECC (\"Curiously ECC presented better success rates "
+        "than MI\"), but ECC = 2 - 2/NMI is a monotone function of NMI, so on the same histogram it takes every "
+        "hill-climbing step NMI takes (the ECC and NMI rows here are equal), while the paper's row differs from its "
+        "NMI row (CT, 30 mm 30 deg, TF1: 39 against 50). The row is therefore most likely NCC, the fourth cost "
+        "function of the paper's introduction, or an ECC on another histogram; both are given.\n\n";
   // One table: a header, then a row per measure with a cell per level and field of view.
   auto table = [&](const std::function<std::string(const Cell &)> & cellText) {
     os << "| Measure |";
@@ -1080,6 +1081,7 @@ RunCaptureRangeStudy(const CaptureImageType * fixed, const CaptureImageType * mo
       const auto &    start = starts[p.level][p.start];
       CaptureRangeRow row;
       row.index = p.index;
+      row.preset = ScheduleName(options.registration);
       row.measure = options.measures[p.measure];
       row.q = QOf(row.measure);
       row.fov = options.fieldsOfView[p.fov].label;

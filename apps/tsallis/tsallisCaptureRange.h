@@ -148,7 +148,7 @@ TruncateInPlane(const CaptureImageType * image, const CaptureFieldOfView & fov);
 double
 AutoCaptureSuccessThreshold(const CaptureImageType * moving);
 
-/** The label of a measure in the table: ncc -> "Correlation (ncc)", mit:0.9 -> "MIT 0.9", nmi -> "NMI". */
+/** The label of a measure in the table: ncc -> "NCC", ecc -> "ECC", mit:0.9 -> "MIT 0.9", nmi -> "NMI". */
 std::string
 CaptureMeasureLabel(const std::string & measure);
 
@@ -170,7 +170,8 @@ struct CaptureRangeRow
   bool                success{ false };
   std::size_t         metricEvaluations{ 0 };
   double              seconds{ 0.0 };
-  std::string         status{ "ok" }; ///< "ok" or "error: <message>"
+  std::string         status{ "ok" };    ///< "ok" or "error: <message>"
+  std::string         preset{ "paper" }; ///< the registration schedule (paper | fast | custom)
 };
 
 /** The CSV header line (no newline) and the text of a row (no newline). */

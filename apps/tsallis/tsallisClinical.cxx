@@ -548,7 +548,8 @@ CsvColumns()
     "mean_mm",    "median_mm",     "max_mm",       "corner1_mm",  "corner2_mm",
     "corner3_mm", "corner4_mm",    "corner5_mm",   "corner6_mm",  "corner7_mm",
     "corner8_mm", "start_mean_mm", "start_max_mm", "final_value", "metric_evaluations",
-    "iterations", "seconds",       "rire_file",    "transform",   "message"
+    "iterations", "seconds",       "rire_file",    "transform",   "message",
+    "preset"
   };
   return columns;
 }
@@ -607,6 +608,7 @@ FormatClinicalCsvRow(const ClinicalRow & r)
   f.push_back(CsvField(r.rireFile));
   f.push_back(CsvField(r.transform));
   f.push_back(CsvField(r.message));
+  f.push_back(CsvField(r.preset));
   std::string out;
   for (std::size_t i = 0; i < f.size(); ++i)
   {
@@ -668,6 +670,7 @@ ParseClinicalCsv(const std::string & text, const std::string & sourceName)
     r.rireFile = f[22];
     r.transform = f[23];
     r.message = f[24];
+    r.preset = f[25];
     rows.push_back(r);
   }
   return rows;
@@ -1033,6 +1036,7 @@ RunClinicalStudy(const std::vector<ClinicalPair> & pairs, const ClinicalSettings
       for (const auto & measure : measures)
       {
         ClinicalRow row;
+        row.preset = ScheduleName(settings.registration);
         row.patient = pair.patient;
         row.pair = pair.modality;
         row.measure = measure;

@@ -133,9 +133,10 @@ struct ClinicalRow
   std::size_t  metricEvaluations{ 0 };
   std::size_t  iterations{ 0 };
   double       seconds{ 0.0 };
-  std::string  rireFile;  ///< written RIRE transformation (relative to the output directory)
-  std::string  transform; ///< written ITK transform (relative)
-  std::string  message;   ///< the error, when failed
+  std::string  rireFile;          ///< written RIRE transformation (relative to the output directory)
+  std::string  transform;         ///< written ITK transform (relative)
+  std::string  message;           ///< the error, when failed
+  std::string  preset{ "paper" }; ///< the registration schedule (paper | fast | custom)
 };
 
 /** The CSV header of clinical.csv. */

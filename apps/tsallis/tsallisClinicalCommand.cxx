@@ -119,9 +119,8 @@ tsallis::RunClinicalCommand(int argc, char * argv[])
       "measures", "LIST", "measures (ncc, ecc, mi, nmi, mit:Q, nmit:Q, mattes)", "ecc,mi,nmi,mit:0.9,nmit:1.1");
     parser.AddOption("jobs", "N", "pairs registered in parallel (ITK threads are shared out)", "1");
     parser.AddOption("threads", "N", "ITK threads in all (default: all cores)");
-    parser.AddOption("levels", "LIST", "sampling resolutions in mm, coarse to fine", "6,3,1.5");
+    AddScheduleOptions(parser, "levels");
     parser.AddOption("bins", "N", "histogram bins per image", "64");
-    parser.AddOption("final-step-divisor", "D", "last level ends at step finest/D mm", "256");
     parser.AddOption("transform", "NAME", "euler | versor | similarity | affine", "euler");
     parser.AddOption("pet-fwhm", "MM", "resolution matching for pet* pairs: MR 1 mm, PET this FWHM (0: off)", "0");
     parser.AddOption("overlay", "MODE", "colour | checker", "colour");
@@ -149,9 +148,8 @@ tsallis::RunClinicalCommand(int argc, char * argv[])
       parser.Fail(e.what());
     }
     settings.jobs = static_cast<unsigned int>(parser.GetInt("jobs", 1, 64));
-    settings.registration.levels = parser.GetDoubleList("levels", 0, 0.0, true);
+    ReadScheduleOptions(parser, "levels", settings.registration);
     settings.registration.bins = static_cast<unsigned int>(parser.GetInt("bins", 2, 4096));
-    settings.registration.finalStepDivisor = parser.GetDouble("final-step-divisor", 1.0, 1e9);
     settings.registration.transform = parser.GetString("transform");
     settings.petFWHM = parser.GetDouble("pet-fwhm", 0.0, 100.0);
     try
@@ -228,7 +226,8 @@ tsallis::RunClinicalCommand(int argc, char * argv[])
     }
     settings.description = std::to_string(pairs.size()) + " pairs from " + source + "; measures " + measures + "; " +
                            settings.registration.transform + " transform, " +
-                           std::to_string(settings.registration.bins) + " bins, sampling levels " + levels +
+                           std::to_string(settings.registration.bins) + " bins, schedule " +
+                           ScheduleName(settings.registration) + ": sampling levels " + levels +
                            " mm, final step finest/" + Json::FormatNumber(settings.registration.finalStepDivisor) +
                            " mm; starting estimate: image centres aligned, no rotation.";
     std::string command = "tsallis clinical";

@@ -74,6 +74,7 @@ ToJson(const tsallis::RegistrationResult & r, const std::string & fixedPath, con
     matrix.Push(tsallis::Json(row));
   }
   json.Set("matrix_fixed_to_moving", matrix);
+  json.Set("preset", r.schedule);
   json.Set("metric_evaluations", static_cast<unsigned long long>(r.metricEvaluations));
   json.Set("metric_values_reused", static_cast<unsigned long long>(r.reusedMetricValues));
   json.Set("seconds", r.seconds);
@@ -169,7 +170,7 @@ Register(const tsallis::ArgumentParser & parser, tsallis::RegistrationOptions op
     {
       std::cout << " q=" << options.q;
     }
-    std::cout << ", " << options.transform << " transform\n";
+    std::cout << ", " << options.transform << " transform, schedule " << tsallis::ScheduleName(options) << "\n";
     options.progress = [](const tsallis::RegistrationLevelSummary & l) {
       char line[256];
       std::snprintf(line,
@@ -286,8 +287,7 @@ tsallis::RunRegisterCommand(int argc, char * argv[])
     parser.AddOption("output-json", "FILE", "also write a JSON summary");
     parser.AddOption("transform", "NAME", "euler | versor | similarity | affine", "euler");
     parser.AddOption("bins", "N", "histogram bins per image (>= 2)", "64");
-    parser.AddOption("levels", "LIST", "sampling resolutions in mm, coarse to fine", "6,3,1.5");
-    parser.AddOption("final-step-divisor", "D", "last level ends at step finest/D mm", "256");
+    AddScheduleOptions(parser, "levels");
     parser.AddOption("fixed-fwhm",
                      "MM",
                      "fixed image resolution (FWHM mm, or mr|ct|pet); with --moving-fwhm "
@@ -316,8 +316,7 @@ tsallis::RunRegisterCommand(int argc, char * argv[])
     options.q = parser.GetDouble("q", 0.0, 1e6, true);
     options.bins = static_cast<unsigned int>(parser.GetInt("bins", 2, 4096));
     options.transform = parser.GetString("transform");
-    options.levels = parser.GetDoubleList("levels", 0, 0.0, true);
-    options.finalStepDivisor = parser.GetDouble("final-step-divisor", 1.0, 1e9);
+    ReadScheduleOptions(parser, "levels", options);
     options.optimizer = parser.GetString("optimizer");
     if (parser.IsSet("fixed-fwhm") != parser.IsSet("moving-fwhm"))
     {

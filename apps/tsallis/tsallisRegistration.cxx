@@ -48,6 +48,61 @@ MeasureSpecification(const RegistrationOptions & options)
 }
 } // namespace
 
+namespace
+{
+using ScheduleRegistration = itk::MultiResolutionHillClimbingRegistration<InternalImage<3>, InternalImage<3>>;
+} // namespace
+
+void
+AddScheduleOptions(ArgumentParser & parser, const std::string & levelsOption)
+{
+  std::string presets;
+  for (const auto & name : ScheduleRegistration::GetPresetScheduleNames())
+  {
+    const auto  schedule = ScheduleRegistration::GetPresetSchedule(name);
+    std::string levels;
+    for (double l : schedule.samplingResolutions)
+    {
+      levels += (levels.empty() ? "" : ",") + Json::FormatNumber(l);
+    }
+    presets += (presets.empty() ? "" : "; ") + name + ": levels " + levels + " mm, final step " +
+               Json::FormatNumber(schedule.samplingResolutions.back()) + "/" +
+               Json::FormatNumber(schedule.finalStepDivisor) + " mm";
+  }
+  parser.AddOption(
+    "preset", "NAME", "registration schedule (" + presets + "); the options below replace its values", "paper");
+  parser.AddOption(levelsOption, "LIST", "sampling resolutions in mm, coarse to fine (default: the preset's)");
+  parser.AddOption("final-step-divisor", "D", "last level ends at step finest/D mm (default: the preset's)");
+}
+
+void
+ReadScheduleOptions(const ArgumentParser & parser, const std::string & levelsOption, RegistrationOptions & options)
+{
+  const auto names = ScheduleRegistration::GetPresetScheduleNames();
+  options.preset = parser.GetChoice("preset", names);
+  const auto schedule = ScheduleRegistration::GetPresetSchedule(options.preset);
+  options.levels =
+    parser.IsSet(levelsOption) ? parser.GetDoubleList(levelsOption, 0, 0.0, true) : schedule.samplingResolutions;
+  options.finalStepDivisor =
+    parser.IsSet("final-step-divisor") ? parser.GetDouble("final-step-divisor", 1.0, 1e9) : schedule.finalStepDivisor;
+  options.voxelSize = schedule.voxelSize;
+}
+
+std::string
+ScheduleName(const RegistrationOptions & options)
+{
+  for (const auto & name : ScheduleRegistration::GetPresetScheduleNames())
+  {
+    const auto schedule = ScheduleRegistration::GetPresetSchedule(name);
+    if (schedule.samplingResolutions == options.levels && schedule.finalStepDivisor == options.finalStepDivisor &&
+        schedule.voxelSize == options.voxelSize)
+    {
+      return name;
+    }
+  }
+  return "custom";
+}
+
 void
 VerifyTransformName(const std::string & name)
 {
@@ -216,6 +271,7 @@ RegisterImages(const itk::Image<float, VDimension> * fixed, const itk::Image<flo
     result.homogeneousMatrix[i][VDimension] = transform->GetOffset()[i];
   }
   result.homogeneousMatrix[VDimension][VDimension] = 1.0;
+  result.schedule = registration->GetSchedule().name;
   result.metricEvaluations = registration->GetNumberOfMetricEvaluations();
   result.reusedMetricValues = registration->GetNumberOfReusedMetricValues();
   for (const auto & r : registration->GetLevelReports())

@@ -49,6 +49,9 @@ struct RegistrationLevelSummary
 
 struct RegistrationOptions
 {
+  /** The schedule preset whose values levels, finalStepDivisor and voxelSize started from (paper | fast); the
+   * results record the schedule actually run (the preset's name, or "custom" when an option changed it). */
+  std::string         preset{ "paper" };
   std::string         metric{ "nmi" }; ///< a TsallisMetricFactory name, optionally "name:q"
   double              q{ 1.0 };        ///< entropic index of mit and nmit (ignored when the name has ":q")
   bool                qGiven{ false }; ///< whether q was given explicitly (an error for measures without q)
@@ -87,12 +90,29 @@ struct RegistrationResult
   std::vector<double>                   parameters;
   std::vector<double>                   fixedParameters;
   std::vector<std::vector<double>>      homogeneousMatrix; ///< (D+1)x(D+1), fixed physical -> moving physical
+  std::string                           schedule; ///< paper | fast | custom (MultiResolutionHillClimbingRegistration)
   std::size_t                           metricEvaluations{ 0 };
   std::size_t                           reusedMetricValues{ 0 };
   double                                seconds{ 0.0 };
   std::vector<RegistrationLevelSummary> levels;
   itk::TransformBase::Pointer           transform; ///< the final transform (an itk::MatrixOffsetTransformBase)
 };
+
+class ArgumentParser;
+
+/** Declares --preset NAME (paper | fast) and the schedule options it sets: levelsOption (register and clinical:
+ * "levels"; capture-range: "pyramid") and "final-step-divisor". */
+void
+AddScheduleOptions(ArgumentParser & parser, const std::string & levelsOption);
+
+/** Reads them into options: the preset's levels, final step divisor and voxel size, each replaced by its option
+ * when that option is given. */
+void
+ReadScheduleOptions(const ArgumentParser & parser, const std::string & levelsOption, RegistrationOptions & options);
+
+/** The name of the schedule of options (paper, fast, or custom when no preset has these values). */
+std::string
+ScheduleName(const RegistrationOptions & options);
 
 /** Maps the tool's transform names (euler, versor, similarity, affine) to a check; throws on others. */
 void

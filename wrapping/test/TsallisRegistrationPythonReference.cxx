@@ -19,6 +19,10 @@
 // transform about the fixed image's geometric centre, one "name q value" line each, with 17 significant digits.
 //
 //   TsallisRegistrationPythonReference fixed.png moving.png angle_rad tx ty q...
+//
+// Only the PNG reader is registered (below): ITK's test directories define ITK_IO_FACTORY_REGISTER_MANAGER, which
+// would register, and need linking, every I/O module of the ITK build.
+#undef ITK_IO_FACTORY_REGISTER_MANAGER
 #include "itkEuler2DTransform.h"
 #include "itkImageFileReader.h"
 #include "itkNormalizedTsallisMutualInformationImageToImageMetricv4.h"
