@@ -28,7 +28,11 @@ configure_file(tsallis/tsallisPaperData.cxx.in ${CMAKE_CURRENT_BINARY_DIR}/tsall
 
 # Code shared by the subcommands and by the tests of the tool (no VTK here).
 add_library(TsallisTool STATIC
-  tsallis/tsallisCommon.cxx
+  tsallis/tsallisArguments.cxx
+  tsallis/tsallisErrors.cxx
+  tsallis/tsallisFiles.cxx
+  tsallis/tsallisImageIO.cxx
+  tsallis/tsallisJson.cxx
   tsallis/tsallisPhantom.cxx
   tsallis/tsallisRire.cxx
   tsallis/tsallisOverlapStudy.cxx
@@ -41,6 +45,11 @@ add_library(TsallisTool STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/tsallisPaperData.cxx
   )
 target_include_directories(TsallisTool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tsallis)
+# GDCM itself (tsallisImageIO.cxx reads each DICOM slice once with GDCM's warnings on, which ITK turns off).
+target_include_directories(TsallisTool PRIVATE ${ITKGDCM_INCLUDE_DIRS})
+if(TARGET gdcmDSED) # a system GDCM; ITK's own GDCM links its gdcm::Reader with its ITK libraries
+  target_link_libraries(TsallisTool PRIVATE gdcmDSED)
+endif()
 target_link_libraries(TsallisTool PUBLIC TsallisRegistration ${ITK_LIBRARIES})
 
 # Figures: the only translation unit that includes VTK.
