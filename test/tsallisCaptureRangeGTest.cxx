@@ -448,7 +448,7 @@ TEST(TsallisCaptureRange, OutputsHaveThePaperLayout)
   EXPECT_EQ(lines[0], tsallis::CaptureRangeCsvHeader());
   for (const auto & line : lines)
   {
-    EXPECT_EQ(Count(line, ','), 25u) << line;
+    EXPECT_EQ(Count(line, ','), 26u) << line; // 27 columns: the last is the schedule (preset)
   }
   ASSERT_EQ(run.rows.size(), expected);
   for (std::size_t i = 0; i < expected; ++i)
