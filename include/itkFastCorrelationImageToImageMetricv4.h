@@ -97,8 +97,9 @@ protected:
   using typename Superclass::SamplingGeometry;
 
   /** Sums over the samples of the overlap, with the fixed value f and the moving value m measured from the middle
-   * of each image's intensity range, which keeps one-pass variances accurate. */
-  struct SampleMoments
+   * of each image's intensity range, which keeps one-pass variances accurate. Cache-line aligned, so that work units
+   * adding to their own sums never share a line. */
+  struct alignas(64) SampleMoments
   {
     SizeValueType count{ 0 };
     double        f{ 0.0 };

@@ -252,8 +252,9 @@ protected:
   };
 
   /** Per-work-unit sums for the derivative: valid samples; on the fast path, sum s dm/dc_k and sum s dm/dc_k i_j
-   * over the samples (moving continuous index c, virtual index i); on the general path, the derivative itself. */
-  struct GradientSums
+   * over the samples (moving continuous index c, virtual index i); on the general path, the derivative itself.
+   * Aligned to a cache line, so that work units updating their own sums never share one. */
+  struct alignas(64) GradientSums
   {
     SizeValueType       validPoints{ 0 };
     double              A[Dimension]{};

@@ -102,8 +102,8 @@ itkTsallisMetricTemplate struct itkTsallisMetricClass::BinMapping
   }
 };
 
-/** Per-work-unit histogram of pass 1. */
-itkTsallisMetricTemplate struct itkTsallisMetricClass::HistogramSums
+/** Per-work-unit histogram of pass 1 (cache-line aligned: work units never share a line). */
+itkTsallisMetricTemplate struct alignas(64) itkTsallisMetricClass::HistogramSums
 {
   std::vector<std::uint64_t> counts;  // NearestBin
   std::vector<double>        weights; // ParzenWindow
