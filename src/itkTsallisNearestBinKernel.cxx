@@ -17,6 +17,8 @@
  *=========================================================================*/
 #include "itkTsallisNearestBinKernel.h"
 
+#include <cstring>
+
 #if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
 #  define TSALLIS_NEAREST_BIN_AVX2 1
 #  include <immintrin.h>
@@ -85,10 +87,16 @@ CountInterior(const NearestBinInteriorRow & r, IndexValueType begin, IndexValueT
     for (unsigned int k = 0; k < C; k += 2)
     {
       const float * p = corner[k];
-      const __m128  s01 = _mm_castpd_ps(_mm_loadh_pd(_mm_load_sd(reinterpret_cast<const double *>(p + o[0])),
-                                                    reinterpret_cast<const double *>(p + o[1])));
-      const __m128  s23 = _mm_castpd_ps(_mm_loadh_pd(_mm_load_sd(reinterpret_cast<const double *>(p + o[2])),
-                                                    reinterpret_cast<const double *>(p + o[3])));
+      // memcpy: the pairs are only float-aligned (a plain 64-bit load through a double pointer would be undefined).
+      std::uint64_t pair[4];
+      for (int lane = 0; lane < 4; ++lane)
+      {
+        std::memcpy(&pair[lane], p + o[lane], sizeof(std::uint64_t));
+      }
+      const __m128 s01 =
+        _mm_castsi128_ps(_mm_set_epi64x(static_cast<long long>(pair[1]), static_cast<long long>(pair[0])));
+      const __m128 s23 =
+        _mm_castsi128_ps(_mm_set_epi64x(static_cast<long long>(pair[3]), static_cast<long long>(pair[2])));
       v[k] = _mm256_cvtps_pd(_mm_shuffle_ps(s01, s23, _MM_SHUFFLE(2, 0, 2, 0)));
       v[k + 1] = _mm256_cvtps_pd(_mm_shuffle_ps(s01, s23, _MM_SHUFFLE(3, 1, 3, 1)));
     }
