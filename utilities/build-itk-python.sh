@@ -77,6 +77,14 @@ if ! grep -q 'fno-sized-deallocation' "$castxmlLists"; then
 fi
 grep -q 'CMAKE_CXX${CMAKE_CXX_STANDARD}_STANDARD_COMPILE_OPTION' "$castxmlLists"
 grep -q 'fno-sized-deallocation' "$castxmlLists"
+# ITK turns on link-time optimisation for every wrapped Python module in Release builds. On 2 cores the LTO link
+# of _ITKCommonPython.so alone ran for over half an hour here, for a speed-up of glue code that no test measures:
+# the modules are built without it.
+pythonLists="$ITK_SRC/Wrapping/Generators/Python/CMakeLists.txt"
+if grep -q 'INTERPROCEDURAL_OPTIMIZATION_RELEASE TRUE' "$pythonLists"; then
+  sed -i 's/INTERPROCEDURAL_OPTIMIZATION_RELEASE TRUE/INTERPROCEDURAL_OPTIMIZATION_RELEASE FALSE/' "$pythonLists"
+fi
+grep -q 'INTERPROCEDURAL_OPTIMIZATION_RELEASE FALSE' "$pythonLists"
 typesPy="$ITK_SRC/Wrapping/Generators/Python/itk/support/types.py"
 if grep -q 'np\.bool)' "$typesPy"; then sed -i 's/np\.bool)/np.bool_)/' "$typesPy"; fi
 grep -q 'np.bool_)' "$typesPy"
