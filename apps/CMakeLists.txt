@@ -40,6 +40,7 @@ add_library(TsallisTool STATIC
   tsallis/tsallisClinical.cxx
   tsallis/tsallisReport.cxx
   tsallis/tsallisCaptureRange.cxx
+  tsallis/tsallisStudyRunner.cxx
   tsallis/tsallisText.cxx
   tsallis/tsallisFigureLayouts.cxx
   ${CMAKE_CURRENT_BINARY_DIR}/tsallisPaperData.cxx

@@ -77,6 +77,7 @@ if(TARGET TsallisTool)
     tsallisClinicalGTest.cxx
     tsallisCaptureRangeGTest.cxx
     tsallisMalformedInputGTest.cxx
+    tsallisStudyRunnerGTest.cxx
     )
   add_executable(TsallisToolTests ${TsallisToolTests_SRCS})
   target_link_libraries(TsallisToolTests PRIVATE TsallisTool TsallisFigures ${ITK_LIBRARIES} GTest::gtest GTest::gtest_main)
