@@ -361,6 +361,11 @@ TEST(TsallisCaptureRange, BadArgumentsAreUsageErrors)
   EXPECT_EQ(o.fieldsOfView[1].label, "TF2");
   EXPECT_EQ(o.shardIndex, 1u);
   EXPECT_EQ(o.shardCount, 3u);
+  EXPECT_EQ(o.threads, 0u); // ITK's global default
+  a.insert(a.end(), { "--threads", "3" });
+  ASSERT_TRUE(tsallis::ParseCaptureRangeArguments(a, o));
+  EXPECT_EQ(o.threads, 3u);
+  EXPECT_THROW(parse({ "--threads", "0" }), tsallis::UsageError);
 }
 
 TEST(TsallisCaptureRange, SlurmArrayTasksCoverEveryShardOnce)

@@ -5,33 +5,25 @@
 
 #include "tsallisCommon.h"
 #include "tsallisRire.h"
+#include "tsallisStudyRunner.h"
 #include "tsallisText.h"
-#include "tsallisThreads.h"
 
 #include "itkEuler3DTransform.h"
 #include "itkImageRegionConstIterator.h"
 #include "itkImageRegionIterator.h"
 #include "itkMatrixOffsetTransformBase.h"
-#include "itkMultiThreaderBase.h"
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <iomanip>
-#include <iostream>
 #include <map>
-#include <mutex>
 #include <random>
 #include <set>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 #include <tuple>
 
 namespace fs = std::filesystem;
@@ -201,59 +193,6 @@ std::string
 ShardCsvName(const CaptureRangeOptions & options)
 {
   return options.shardCount > 1 ? "capture_shard_" + std::to_string(options.shardIndex) + ".csv" : "capture.csv";
-}
-
-std::string
-FormatDuration(double seconds)
-{
-  if (!std::isfinite(seconds) || seconds < 0.0)
-  {
-    return "?";
-  }
-  const long long s = static_cast<long long>(std::llround(seconds));
-  char            buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%lld:%02lld:%02lld", s / 3600, (s / 60) % 60, s % 60);
-  return buffer;
-}
-
-/** Keep only the complete rows of a CSV file (rewriting it when it ends in a partial line); returns them. */
-std::vector<CaptureRangeRow>
-LoadAndRepairCsv(const std::string & path)
-{
-  std::vector<CaptureRangeRow> rows;
-  if (!fs::exists(path))
-  {
-    return rows;
-  }
-  const std::string text = ReadTextFile(path);
-  const auto        lines = Split(text, '\n');
-  bool              needsRewrite = !text.empty() && text.back() != '\n';
-  for (std::size_t i = 0; i < lines.size(); ++i)
-  {
-    if (lines[i].empty() || (i == 0 && lines[i] == CaptureRangeCsvHeader()))
-    {
-      continue;
-    }
-    CaptureRangeRow row;
-    if (ParseCaptureRangeRow(lines[i], row) && (i + 1 < lines.size()))
-    {
-      rows.push_back(row);
-    }
-    else
-    {
-      needsRewrite = true;
-    }
-  }
-  if (needsRewrite)
-  {
-    std::string repaired = CaptureRangeCsvHeader() + "\n";
-    for (const auto & row : rows)
-    {
-      repaired += FormatCaptureRangeRow(row) + "\n";
-    }
-    WriteTextFile(path, repaired);
-  }
-  return rows;
 }
 
 } // namespace
@@ -439,6 +378,7 @@ ParseCaptureRangeArguments(const std::vector<std::string> & arguments, CaptureRa
   parser.AddOption("fixed-fwhm", "MM", "fixed image resolution (FWHM mm, or mr|ct|pet); with --moving-fwhm");
   parser.AddOption("moving-fwhm", "MM", "moving image resolution (FWHM mm, or mr|ct|pet: 1, 1, 8.5 mm)");
   parser.AddOption("jobs", "N", "registrations in parallel (each single-threaded when N > 1)", "1");
+  parser.AddOption("threads", "N", "ITK threads in all, for one registration at a time (default: all cores)");
   parser.AddOption("shard",
                    "I/N",
                    "run only the rows whose index % N == I (writes capture_shard_I.csv); 'slurm': I and N of this "
@@ -491,6 +431,7 @@ ParseCaptureRangeArguments(const std::vector<std::string> & arguments, CaptureRa
       options.registration.movingFWHM = fwhm("moving-fwhm");
     }
     options.jobs = static_cast<unsigned int>(parser.GetInt("jobs", 1, 1024));
+    options.threads = parser.IsSet("threads") ? static_cast<unsigned int>(parser.GetInt("threads", 1, 1024)) : 0u;
     if (parser.IsSet("shard") && parser.GetString("shard") == "slurm")
     {
       std::tie(options.shardIndex, options.shardCount) =
@@ -909,56 +850,18 @@ FormatCaptureRangeTable(const CaptureRangeOptions & options, const std::vector<C
 }
 
 // ---------------------------------------------------------------------------------------------------------
+// The study
 
-CaptureRangeSummary
-RunCaptureRangeStudy(const CaptureImageType * fixed, const CaptureImageType * moving,
-                     const CaptureTransformType * truth, const CaptureRangeOptions & options, std::ostream * progress)
+namespace
 {
-  VerifyCaptureRangeOptions(options);
-  if (fixed == nullptr || moving == nullptr)
-  {
-    throw std::invalid_argument("capture range: both images are needed");
-  }
-  AsMatrixOffset(truth);
-  if (options.quiet)
-  {
-    progress = nullptr;
-  }
-  CaptureRangeSummary summary;
-  summary.successMm = options.successMm > 0.0 ? options.successMm : AutoCaptureSuccessThreshold(moving);
-  const fs::path dir(options.outputDirectory);
-  CreateDirectories(dir.string());
-  summary.optionsPath = (dir / "capture_options.json").string();
-  summary.csvPath = (dir / ShardCsvName(options)).string();
-  summary.tablePath = (dir / "capture_table.md").string();
-
-  // The options record: refuse a directory holding another study.
+/** The options record: refuse a directory holding another study; write it for a new one (not when merging). */
+void
+CheckCaptureOptionsRecord(const CaptureRangeOptions & options, const CaptureRangeSummary & summary)
+{
   const std::string record = OptionsRecord(options, summary.successMm).Dump(2) + "\n";
-  if (fs::exists(summary.optionsPath))
+  if (!fs::exists(summary.optionsPath))
   {
-    const std::string previous = ReadTextFile(summary.optionsPath);
-    if (previous != record)
-    {
-      const auto  a = Split(previous, '\n');
-      const auto  b = Split(record, '\n');
-      std::string difference;
-      for (std::size_t i = 0; i < std::max(a.size(), b.size()); ++i)
-      {
-        const std::string x = i < a.size() ? Trim(a[i]) : "";
-        const std::string y = i < b.size() ? Trim(b[i]) : "";
-        if (x != y)
-        {
-          difference = "recorded " + x + " but now " + y;
-          break;
-        }
-      }
-      throw UsageError("tsallis capture-range: '" + options.outputDirectory + "' holds a study with other options (" +
-                       difference + "); use another --out or the same options");
-    }
-  }
-  else
-  {
-    if (!ReadCaptureRangeRows(dir.string()).empty())
+    if (!ReadCaptureRangeRows(options.outputDirectory).empty())
     {
       throw UsageError("tsallis capture-range: '" + options.outputDirectory +
                        "' has capture CSV files but no capture_options.json; refusing to mix studies");
@@ -967,25 +870,63 @@ RunCaptureRangeStudy(const CaptureImageType * fixed, const CaptureImageType * mo
     {
       WriteTextFile(summary.optionsPath, record);
     }
+    return;
   }
-
-  const auto plan = PlanRows(options);
-  summary.total = plan.size();
-  const std::string title =
-    "Capture range: " +
-    (options.movingPath.empty() ? std::string("moving") : fs::path(options.movingPath).filename().string()) + " to " +
-    (options.fixedPath.empty() ? std::string("fixed") : fs::path(options.fixedPath).filename().string());
-  if (options.mergeOnly)
+  const std::string previous = ReadTextFile(summary.optionsPath);
+  if (previous == record)
   {
-    const auto rows = ReadCaptureRangeRows(dir.string());
-    WriteTextFile(summary.tablePath, FormatCaptureRangeTable(options, rows, summary.successMm, title));
-    return summary;
+    return;
   }
+  const auto  a = Split(previous, '\n');
+  const auto  b = Split(record, '\n');
+  std::string difference;
+  for (std::size_t i = 0; i < std::max(a.size(), b.size()); ++i)
+  {
+    const std::string x = i < a.size() ? Trim(a[i]) : "";
+    const std::string y = i < b.size() ? Trim(b[i]) : "";
+    if (x != y)
+    {
+      difference = "recorded " + x + " but now " + y;
+      break;
+    }
+  }
+  throw UsageError("tsallis capture-range: '" + options.outputDirectory + "' holds a study with other options (" +
+                   difference + "); use another --out or the same options");
+}
 
-  // Rows already done (any CSV in DIR); repair this shard's file if its last line is partial.
-  LoadAndRepairCsv(summary.csvPath);
-  std::set<std::size_t> done;
-  for (const auto & row : ReadCaptureRangeRows(dir.string()))
+std::string
+CaptureTableTitle(const CaptureRangeOptions & options)
+{
+  return "Capture range: " +
+         (options.movingPath.empty() ? std::string("moving") : fs::path(options.movingPath).filename().string()) +
+         " to " + (options.fixedPath.empty() ? std::string("fixed") : fs::path(options.fixedPath).filename().string());
+}
+
+/** The complete rows of a capture CSV text (as FormatCaptureRangeRow writes them): the header and lines that are not
+ * rows are left out. */
+std::vector<std::string>
+CompleteCaptureRows(const std::string & text)
+{
+  std::vector<std::string> rows;
+  const auto               lines = Split(text, '\n');
+  for (std::size_t i = 0; i < lines.size(); ++i)
+  {
+    CaptureRangeRow row;
+    if (!lines[i].empty() && !(i == 0 && lines[i] == CaptureRangeCsvHeader()) && ParseCaptureRangeRow(lines[i], row))
+    {
+      rows.push_back(FormatCaptureRangeRow(row));
+    }
+  }
+  return rows;
+}
+
+/** The indices (as text) of the rows in any CSV of the study's directory; throws UsageError for a row that is not
+ * one of this study's. */
+std::set<std::string>
+DoneCaptureRows(const CaptureRangeOptions & options, const std::vector<PlannedRow> & plan)
+{
+  std::set<std::string> done;
+  for (const auto & row : ReadCaptureRangeRows(options.outputDirectory))
   {
     if (row.index >= plan.size())
     {
@@ -999,32 +940,164 @@ RunCaptureRangeStudy(const CaptureImageType * fixed, const CaptureImageType * mo
       throw UsageError("tsallis capture-range: row " + std::to_string(row.index) + " of '" + options.outputDirectory +
                        "' does not match this study's layout");
     }
-    done.insert(row.index);
+    done.insert(std::to_string(row.index));
   }
-  std::vector<PlannedRow> todo;
+  return done;
+}
+
+/** This shard's rows, start by start (every level, field of view and measure of start 0, then of start 1, ...): an
+ * interrupted study then holds the same number of starts in every cell, so its partial table is already balanced.
+ * The row indices, and so resuming, do not depend on this order. */
+std::vector<PlannedRow>
+ShardRows(const CaptureRangeOptions & options, const std::vector<PlannedRow> & plan)
+{
+  std::vector<PlannedRow> rows;
   for (const auto & p : plan)
   {
     if (p.index % options.shardCount == options.shardIndex)
     {
-      ++summary.shardRows;
-      if (done.count(p.index))
-      {
-        ++summary.alreadyDone;
-      }
-      else
-      {
-        todo.push_back(p);
-      }
+      rows.push_back(p);
     }
   }
-  // Run start by start (every level, field of view and measure of start 0, then of start 1, ...): an interrupted
-  // study then holds the same number of starts in every cell, so its partial table is already balanced. The row
-  // indices, and so resuming, do not depend on this order.
-  std::stable_sort(todo.begin(), todo.end(), [](const PlannedRow & a, const PlannedRow & b) {
+  std::stable_sort(rows.begin(), rows.end(), [](const PlannedRow & a, const PlannedRow & b) {
     return std::tie(a.start, a.level, a.fov, a.measure) < std::tie(b.start, b.level, b.fov, b.measure);
   });
+  return rows;
+}
 
-  // The starts (cheap; computed once) and the untruncated moving geometry for the errors.
+/** The images truncated to one field of view, kept by a worker for its next rows (each worker has its own copies:
+ * registrations running at once do not share an input image). */
+struct TruncatedImages
+{
+  std::size_t               fov{ static_cast<std::size_t>(-1) };
+  CaptureImageType::Pointer fixed;
+  CaptureImageType::Pointer moving;
+};
+
+/** One registration of the study. A registration that throws gives a row with the error as its status. */
+CaptureRangeRow
+RunCaptureRow(const CaptureImageType * fixed, const CaptureImageType * moving, const CaptureTransformType * truth,
+              const CaptureRangeOptions & options, double successMm, const PlannedRow & p, const CaptureStart & start,
+              TruncatedImages & images)
+{
+  CaptureRangeRow row;
+  row.index = p.index;
+  row.preset = ScheduleName(options.registration);
+  row.measure = options.measures[p.measure];
+  row.q = QOf(row.measure);
+  row.fov = options.fieldsOfView[p.fov].label;
+  row.fovSpec = options.fieldsOfView[p.fov].Text();
+  row.level = options.levels[p.level];
+  row.start = p.start;
+  row.startParameters = start.parameters;
+  try
+  {
+    row.startErrorMean = CornerErrorsBetweenTransforms(truth, start.transform, moving).mean;
+    if (images.fov != p.fov)
+    {
+      images.fixed = TruncateInPlane(fixed, options.fieldsOfView[p.fov]);
+      images.moving = TruncateInPlane(moving, options.fieldsOfView[p.fov]);
+      images.fov = p.fov;
+    }
+    RegistrationOptions r = options.registration;
+    r.metric = row.measure;
+    r.qGiven = false;
+    r.transform = "euler";
+    r.progress = nullptr;
+    const auto   result = RegisterImages<3>(images.fixed, images.moving, r, start.transform.GetPointer());
+    const auto * resultTransform = dynamic_cast<const CaptureTransformType *>(result.transform.GetPointer());
+    const auto   errors = CornerErrorsBetweenTransforms(truth, resultTransform, moving);
+    row.finalParameters = result.parameters;
+    row.errorMean = errors.mean;
+    row.errorMax = errors.max;
+    row.success = errors.mean < successMm;
+    row.metricEvaluations = result.metricEvaluations;
+    row.seconds = result.seconds;
+    row.status = "ok";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    row.finalParameters.clear();
+    row.success = false;
+    row.status = "error: " + ExceptionText(e);
+  }
+  catch (const std::exception & e)
+  {
+    row.finalParameters.clear();
+    row.success = false;
+    row.status = std::string("error: ") + OneLine(e.what());
+  }
+  return row;
+}
+
+/** What a progress line says about a row: "nmi TF1 10mm start 3: 1.23 mm ok (4.56 s)". */
+std::string
+CaptureProgressText(const CaptureRangeRow & row)
+{
+  std::ostringstream line;
+  line << row.measure << ' ' << row.fov << ' ' << Number(row.level) << "mm start " << row.start << ": ";
+  if (row.status == "ok")
+  {
+    line << std::fixed << std::setprecision(2) << row.errorMean << " mm " << (row.success ? "ok" : "FAIL") << " ("
+         << row.seconds << " s)";
+  }
+  else
+  {
+    line << row.status;
+  }
+  return line.str();
+}
+} // namespace
+
+CaptureRangeSummary
+RunCaptureRangeStudy(const CaptureImageType * fixed, const CaptureImageType * moving,
+                     const CaptureTransformType * truth, const CaptureRangeOptions & options, std::ostream * progress)
+{
+  VerifyCaptureRangeOptions(options);
+  if (fixed == nullptr || moving == nullptr)
+  {
+    throw std::invalid_argument("capture range: both images are needed");
+  }
+  AsMatrixOffset(truth);
+  CaptureRangeSummary summary;
+  summary.successMm = options.successMm > 0.0 ? options.successMm : AutoCaptureSuccessThreshold(moving);
+  const fs::path dir(options.outputDirectory);
+  CreateDirectories(dir.string());
+  summary.optionsPath = (dir / "capture_options.json").string();
+  summary.csvPath = (dir / ShardCsvName(options)).string();
+  summary.tablePath = (dir / "capture_table.md").string();
+  CheckCaptureOptionsRecord(options, summary);
+  const auto plan = PlanRows(options);
+  summary.total = plan.size();
+  if (options.mergeOnly)
+  {
+    const auto rows = ReadCaptureRangeRows(dir.string());
+    WriteTextFile(summary.tablePath,
+                  FormatCaptureRangeTable(options, rows, summary.successMm, CaptureTableTitle(options)));
+    return summary;
+  }
+
+  StudyRunnerSettings settings;
+  settings.csvPath = summary.csvPath;
+  settings.csvHeader = CaptureRangeCsvHeader();
+  settings.jobs = options.jobs;
+  settings.threads = options.threads;
+  settings.singleThreadedJobs = true; // so that a row does not depend on the load
+  if (progress != nullptr && !options.quiet)
+  {
+    settings.log = [progress](const std::string & line) { *progress << line + "\n" << std::flush; };
+  }
+  StudyRunner runner(settings);
+  // This shard's file without a partial line, then the rows already done in any CSV of DIR.
+  runner.LoadCsv(CompleteCaptureRows);
+  StudyPlan study;
+  study.done = DoneCaptureRows(options, plan);
+  const auto shard = ShardRows(options, plan);
+  for (const auto & p : shard)
+  {
+    study.jobs.push_back({ std::to_string(p.index) });
+  }
+  // The starts (cheap; computed once).
   const auto                             fixedCentre = CaptureImageCentre(fixed);
   std::vector<std::vector<CaptureStart>> starts(options.levels.size());
   for (std::size_t l = 0; l < options.levels.size(); ++l)
@@ -1034,161 +1107,22 @@ RunCaptureRangeStudy(const CaptureImageType * fixed, const CaptureImageType * mo
       starts[l].push_back(DrawCaptureStart(truth, fixedCentre, options.levels[l], s, options.seed));
     }
   }
-
-  std::ofstream csv;
-  const bool    newFile = !fs::exists(summary.csvPath) || fs::file_size(summary.csvPath) == 0;
-  if (!todo.empty())
-  {
-    csv.open(summary.csvPath, std::ios::app);
-    if (!csv)
-    {
-      throw std::runtime_error("cannot write '" + summary.csvPath + "'");
-    }
-    if (newFile)
-    {
-      csv << CaptureRangeCsvHeader() << '\n' << std::flush;
-    }
-  }
-
-  const unsigned int jobs = std::max(1u, std::min<unsigned int>(options.jobs, static_cast<unsigned int>(todo.size())));
-  // Several registrations at once each run on one thread, so that a row does not depend on the load.
-  const ScopedThreadShare  threadShare(jobs, true);
-  std::mutex               mutex;
-  std::atomic<std::size_t> next{ 0 };
-  std::size_t              finished = 0;
-  std::exception_ptr       fatal;
-  const auto               begin = std::chrono::steady_clock::now();
-
-  auto worker = [&]() {
-    std::size_t               cachedFov = static_cast<std::size_t>(-1);
-    CaptureImageType::Pointer f;
-    CaptureImageType::Pointer m;
-    while (true)
-    {
-      const std::size_t k = next++;
-      if (k >= todo.size())
-      {
-        return;
-      }
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (fatal)
-        {
-          return;
-        }
-      }
-      const auto &    p = todo[k];
-      const auto &    start = starts[p.level][p.start];
-      CaptureRangeRow row;
-      row.index = p.index;
-      row.preset = ScheduleName(options.registration);
-      row.measure = options.measures[p.measure];
-      row.q = QOf(row.measure);
-      row.fov = options.fieldsOfView[p.fov].label;
-      row.fovSpec = options.fieldsOfView[p.fov].Text();
-      row.level = options.levels[p.level];
-      row.start = p.start;
-      row.startParameters = start.parameters;
-      try
-      {
-        row.startErrorMean = CornerErrorsBetweenTransforms(truth, start.transform, moving).mean;
-        if (cachedFov != p.fov)
-        {
-          f = TruncateInPlane(fixed, options.fieldsOfView[p.fov]);
-          m = TruncateInPlane(moving, options.fieldsOfView[p.fov]);
-          cachedFov = p.fov;
-        }
-        RegistrationOptions r = options.registration;
-        r.metric = row.measure;
-        r.qGiven = false;
-        r.transform = "euler";
-        r.progress = nullptr;
-        const auto   result = RegisterImages<3>(f, m, r, start.transform.GetPointer());
-        const auto * resultTransform = dynamic_cast<const CaptureTransformType *>(result.transform.GetPointer());
-        const auto   errors = CornerErrorsBetweenTransforms(truth, resultTransform, moving);
-        row.finalParameters = result.parameters;
-        row.errorMean = errors.mean;
-        row.errorMax = errors.max;
-        row.success = errors.mean < summary.successMm;
-        row.metricEvaluations = result.metricEvaluations;
-        row.seconds = result.seconds;
-        row.status = "ok";
-      }
-      catch (const itk::ExceptionObject & e)
-      {
-        row.finalParameters.clear();
-        row.success = false;
-        row.status = "error: " + ExceptionText(e);
-      }
-      catch (const std::exception & e)
-      {
-        row.finalParameters.clear();
-        row.success = false;
-        row.status = std::string("error: ") + OneLine(e.what());
-      }
-      std::lock_guard<std::mutex> lock(mutex);
-      try
-      {
-        csv << FormatCaptureRangeRow(row) << '\n' << std::flush;
-        if (!csv)
-        {
-          throw std::runtime_error("cannot append to '" + summary.csvPath + "'");
-        }
-      }
-      catch (...)
-      {
-        fatal = std::current_exception();
-        return;
-      }
-      ++finished;
-      ++summary.performed;
-      summary.failed += row.status == "ok" ? 0 : 1;
-      if (progress)
-      {
-        const double       elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-        const double       eta = elapsed / static_cast<double>(finished) * static_cast<double>(todo.size() - finished);
-        std::ostringstream line;
-        line << "[" << (summary.alreadyDone + finished) << "/" << summary.shardRows << "] " << row.measure << ' '
-             << row.fov << ' ' << Number(row.level) << "mm start " << row.start << ": ";
-        if (row.status == "ok")
-        {
-          line << std::fixed << std::setprecision(2) << row.errorMean << " mm " << (row.success ? "ok" : "FAIL") << " ("
-               << row.seconds << " s)";
-        }
-        else
-        {
-          line << row.status;
-        }
-        line << "  elapsed " << FormatDuration(elapsed) << " ETA " << FormatDuration(eta) << '\n';
-        *progress << line.str() << std::flush;
-      }
-    }
-  };
-  if (jobs <= 1)
-  {
-    worker();
-  }
-  else
-  {
-    std::vector<std::thread> threads;
-    for (unsigned int j = 0; j < jobs; ++j)
-    {
-      threads.emplace_back(worker);
-    }
-    for (auto & t : threads)
-    {
-      t.join();
-    }
-  }
-  if (fatal)
-  {
-    std::rethrow_exception(fatal);
-  }
-  csv.close();
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  std::vector<TruncatedImages> images(options.jobs);
+  const auto                   run = runner.Run(study, [&](const StudyJob & job) {
+    const auto &          p = shard[job.index];
+    const CaptureRangeRow row =
+      RunCaptureRow(fixed, moving, truth, options, summary.successMm, p, starts[p.level][p.start], images[job.worker]);
+    runner.Record(
+      FormatCaptureRangeRow(row), CaptureProgressText(row), [&]() { summary.failed += row.status == "ok" ? 0 : 1; });
+  });
+  summary.shardRows = run.rows;
+  summary.alreadyDone = run.alreadyDone;
+  summary.performed = run.recorded;
+  summary.seconds = run.seconds;
 
   const auto rows = ReadCaptureRangeRows(dir.string());
-  WriteTextFile(summary.tablePath, FormatCaptureRangeTable(options, rows, summary.successMm, title));
+  WriteTextFile(summary.tablePath,
+                FormatCaptureRangeTable(options, rows, summary.successMm, CaptureTableTitle(options)));
   return summary;
 }
 

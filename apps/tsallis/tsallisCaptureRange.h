@@ -95,7 +95,8 @@ struct CaptureRangeOptions
   unsigned int                    seed{ 1 };
   double                          successMm{ 0.0 }; ///< 0: auto from the moving voxel size
   RegistrationOptions             registration;     ///< metric and progress are set per row
-  unsigned int                    jobs{ 1 };
+  unsigned int                    jobs{ 1 };        ///< registrations at once, each single-threaded when > 1
+  unsigned int                    threads{ 0 };     ///< ITK threads in all (--threads); 0: ITK's global default
   unsigned int                    shardIndex{ 0 };
   unsigned int                    shardCount{ 1 };
   bool                            quiet{ false };
@@ -208,9 +209,10 @@ struct CaptureRangeSummary
   std::string optionsPath;
 };
 
-/** Run (or resume) the study. truth maps fixed physical points to moving physical points (a
- * MatrixOffsetTransformBase). Progress lines go to progress unless options.quiet or progress is null. Throws
- * UsageError when the directory holds a study with other options, std::invalid_argument on bad options. */
+/** Run (or resume) the study with a StudyRunner (tsallisStudyRunner.h: the CSV, the jobs, the progress lines and
+ * the threads). truth maps fixed physical points to moving physical points (a MatrixOffsetTransformBase). Progress
+ * lines go to progress unless options.quiet or progress is null. Throws UsageError when the directory holds a study
+ * with other options, std::invalid_argument on bad options. */
 CaptureRangeSummary
 RunCaptureRangeStudy(const CaptureImageType * fixed, const CaptureImageType * moving,
                      const CaptureTransformType * truth, const CaptureRangeOptions & options, std::ostream * progress);
