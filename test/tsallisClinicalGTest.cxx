@@ -543,6 +543,36 @@ TEST(TsallisClinical, ParallelPairsShareTheThreadsAndRestoreThem)
   fs::remove_all(dir);
 }
 
+// settings.threads (--threads) is the number shared out, whatever ITK's global count is; the global count comes back.
+TEST(TsallisClinical, TheThreadsSettingIsSharedOutAndTheGlobalCountRestored)
+{
+  const fs::path     dir = FreshDirectory("threads-setting");
+  ImageType::Pointer fixed, moving;
+  const auto         pairs = WriteSyntheticPatient(dir, fixed, moving);
+  ASSERT_EQ(pairs.size(), 2u);
+  const auto before = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(5);
+  for (const unsigned int jobs : { 1u, 2u })
+  {
+    auto settings = FastSettings(dir / ("out" + std::to_string(jobs)), { "nmi" });
+    settings.jobs = jobs;
+    settings.threads = 2;
+    settings.overlays = true;
+    std::vector<itk::ThreadIdType> during;
+    std::mutex                     mutex;
+    settings.drawOverlay = [&](const tsallis::PanelFigure &, const std::string &) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      during.push_back(itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads());
+    };
+    const auto rows = tsallis::RunClinicalStudy(pairs, settings);
+    ASSERT_EQ(rows.size(), 2u);
+    EXPECT_EQ(during, std::vector<itk::ThreadIdType>(2, jobs == 1 ? 2u : 1u)) << jobs << " jobs";
+    EXPECT_EQ(itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads(), 5u);
+  }
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(before);
+  fs::remove_all(dir);
+}
+
 TEST(TsallisClinical, BadInputsFailBeforeAnyRegistration)
 {
   const fs::path     dir = FreshDirectory("bad");

@@ -18,29 +18,24 @@
 #include "tsallisClinical.h"
 #include "tsallisFigureLayouts.h"
 
+#include "tsallisStudyRunner.h"
 #include "tsallisText.h"
-#include "tsallisThreads.h"
 
 #include "itkEuler3DTransform.h"
 #include "itkHillClimbingOptimizerv4.h"
 #include "itkIdentityTransform.h"
 #include "itkMultiResolutionHillClimbingRegistration.h"
-#include "itkMultiThreaderBase.h"
 #include "itkTsallisMetricFactory.h"
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
 #include <iomanip>
 #include <limits>
 #include <map>
-#include <mutex>
 #include <set>
 #include <sstream>
-#include <thread>
 
 namespace tsallis
 {
@@ -901,16 +896,10 @@ CheckClinicalInputs(const std::vector<ClinicalPair> & pairs, const ClinicalSetti
   return golds;
 }
 
-/** clinical.csv, clinical.md and clinical_summary.csv from the rows. */
+/** clinical.md and clinical_summary.csv from the rows (clinical.csv is the StudyRunner's). */
 void
 WriteClinicalTables(const std::vector<ClinicalRow> & rows, const ClinicalSettings & settings, const fs::path & out)
 {
-  std::string csv = ClinicalCsvHeader() + "\n";
-  for (const auto & r : rows)
-  {
-    csv += FormatClinicalCsvRow(r) + "\n";
-  }
-  WriteTextFile((out / "clinical.csv").string(), csv);
   WriteTextFile((out / "clinical.md").string(), FormatClinicalMarkdown(rows, settings.description));
   std::string summary = "pair,measure,n,failed,mean_of_means_mm,median_of_medians_mm,max_mm\n";
   for (const auto & s : SummariseClinicalRows(rows))
@@ -1027,11 +1016,12 @@ RegisterMeasure(const ClinicalPair & pair, const Gold & gold, const StudyImageTy
   return row;
 }
 
+/** What a progress line says about a row: "patient pair measure: mean 1.23 mm, ..., 4.5 s". */
 std::string
-ProgressLine(const ClinicalRow & row, std::size_t k, std::size_t todo, double elapsed)
+ClinicalProgressText(const ClinicalRow & row)
 {
   std::ostringstream line;
-  line << "[" << k << "/" << todo << "] " << row.patient << " " << row.pair << " " << row.measure << ": ";
+  line << row.patient << " " << row.pair << " " << row.measure << ": ";
   if (row.status != "ok")
   {
     line << "FAILED (" << row.message << ")";
@@ -1045,11 +1035,7 @@ ProgressLine(const ClinicalRow & row, std::size_t k, std::size_t todo, double el
   {
     line << "wrote " << row.rireFile;
   }
-  line << ", " << Number(row.seconds, 1) << " s; elapsed " << Number(elapsed, 0) << " s";
-  if (k < todo)
-  {
-    line << ", about " << Number(elapsed / k * (todo - k), 0) << " s left";
-  }
+  line << ", " << Number(row.seconds, 1) << " s";
   return line.str();
 }
 
@@ -1105,7 +1091,7 @@ OverlayRows(const ClinicalPair & pair, const std::vector<ClinicalRow> & rows, co
 void
 DrawPairFigures(const ClinicalPair & pair, const ClinicalSettings & settings, const fs::path & out,
                 std::vector<ClinicalRow> rows, StudyImageType::ConstPointer fixed, StudyImageType::ConstPointer moving,
-                std::mutex & mutex)
+                StudyRunner & runner)
 {
   const std::string base = SafeName(pair.patient) + "_" + SafeName(pair.modality);
   if (settings.figures && settings.drawChart)
@@ -1127,8 +1113,7 @@ DrawPairFigures(const ClinicalPair & pair, const ClinicalSettings & settings, co
       "Information measure tracking: " + pair.patient + " " + pair.modality, tracks, settings.registration.levels);
     if (!chart.Series.empty())
     {
-      std::lock_guard<std::mutex> lock(mutex);
-      settings.drawChart(chart, (out / "figures" / ("tracking_" + base + ".png")).string());
+      runner.Locked([&]() { settings.drawChart(chart, (out / "figures" / ("tracking_" + base + ".png")).string()); });
     }
   }
   if (settings.overlays && settings.drawOverlay)
@@ -1144,9 +1129,66 @@ DrawPairFigures(const ClinicalPair & pair, const ClinicalSettings & settings, co
                                           movingName,
                                           fixedViews,
                                           figureRows);
-    std::lock_guard<std::mutex> lock(mutex);
-    settings.drawOverlay(figure, (out / "figures" / ("overlay_" + base + ".png")).string());
+    runner.Locked([&]() { settings.drawOverlay(figure, (out / "figures" / ("overlay_" + base + ".png")).string()); });
   }
+}
+} // namespace
+
+namespace
+{
+/** The rows of the study grouped into one job per pair (its measures in order), and those in the CSV. A pair whose
+ * rows are all done is still run, for its figures. */
+StudyPlan
+ClinicalPlan(const std::vector<ClinicalPair> & pairs, const ClinicalSettings & settings,
+             const std::vector<ClinicalRow> & rows)
+{
+  StudyPlan plan;
+  plan.runFinishedJobs = true;
+  for (const auto & r : rows)
+  {
+    plan.done.insert(Key(r.patient, r.pair, r.measure));
+  }
+  for (const auto & p : pairs)
+  {
+    std::vector<std::string> keys;
+    for (const auto & m : settings.measures)
+    {
+      keys.push_back(Key(p.patient, p.modality, m));
+    }
+    plan.jobs.push_back(keys);
+  }
+  return plan;
+}
+
+/** One job: the measures of a pair not yet done (each row recorded, and the tables rewritten, as it ends), then the
+ * pair's figures from all its rows. */
+void
+RunClinicalPair(const ClinicalPair & pair, const Gold & gold, const StudyJob & job, const ClinicalSettings & settings,
+                const fs::path & out, StudyRunner & runner, std::vector<ClinicalRow> & rows)
+{
+  StudyImageType::Pointer fixed, moving;
+  if (!job.rows.empty())
+  {
+    fixed = ReadImage<3>(pair.fixed);
+    moving = ReadImage<3>(pair.moving);
+    CornerErrors startErrors;
+    if (gold.present)
+    {
+      startErrors = ErrorsAgainstGold(gold, CentresAlignedTransform(fixed, moving), moving);
+    }
+    for (const std::size_t m : job.rows)
+    {
+      const ClinicalRow row =
+        RegisterMeasure(pair, gold, fixed, moving, startErrors, settings.measures[m], settings, out);
+      runner.Record(FormatClinicalCsvRow(row), ClinicalProgressText(row), [&]() {
+        rows.push_back(row);
+        WriteClinicalTables(rows, settings, out);
+      });
+    }
+  }
+  std::vector<ClinicalRow> snapshot;
+  runner.Locked([&]() { snapshot = rows; });
+  DrawPairFigures(pair, settings, out, snapshot, fixed.GetPointer(), moving.GetPointer(), runner);
 }
 } // namespace
 
@@ -1161,134 +1203,44 @@ RunClinicalStudy(const std::vector<ClinicalPair> & pairs, const ClinicalSettings
   {
     CreateDirectories((out / "figures").string());
   }
-  const std::vector<Gold>  golds = CheckClinicalInputs(pairs, settings);
-  const std::string        csvPath = (out / "clinical.csv").string();
+  const std::vector<Gold> golds = CheckClinicalInputs(pairs, settings);
+  StudyRunnerSettings     runnerSettings;
+  runnerSettings.csvPath = (out / "clinical.csv").string();
+  runnerSettings.csvHeader = ClinicalCsvHeader();
+  runnerSettings.jobs = settings.jobs;
+  runnerSettings.threads = settings.threads; // shared out among the jobs
+  runnerSettings.log = settings.log;
+  StudyRunner              runner(runnerSettings);
   std::vector<ClinicalRow> rows;
-  if (fs::is_regular_file(csvPath))
-  {
-    rows = ParseClinicalCsv(ReadTextFile(csvPath), csvPath);
-  }
-  std::set<std::string> done;
-  for (const auto & r : rows)
-  {
-    done.insert(Key(r.patient, r.pair, r.measure));
-  }
-  std::size_t todo = 0;
-  for (const auto & p : pairs)
-  {
-    for (const auto & m : settings.measures)
+  runner.LoadCsv([&](const std::string & text) {
+    rows = ParseClinicalCsv(text, runnerSettings.csvPath);
+    std::vector<std::string> lines;
+    for (const auto & r : rows)
     {
-      todo += done.count(Key(p.patient, p.modality, m)) ? 0 : 1;
+      lines.push_back(FormatClinicalCsvRow(r));
     }
-  }
-  std::mutex mutex; // rows, files, log, figures
-  const auto log = [&](const std::string & line) {
-    if (settings.log)
-    {
-      settings.log(line);
-    }
-  };
-  const auto writeTables = [&]() { WriteClinicalTables(rows, settings, out); };
+    return lines;
+  });
+  const StudyPlan plan = ClinicalPlan(pairs, settings, rows);
   WriteClinicalJson(pairs, settings, out);
-  log("clinical: " + std::to_string(pairs.size()) + " pairs x " + std::to_string(settings.measures.size()) +
-      " measures, " + std::to_string(rows.size()) + " already in " + csvPath + ", " + std::to_string(todo) + " to run");
-
-  const unsigned int jobs =
-    std::max(1u, std::min<unsigned int>(settings.jobs, static_cast<unsigned int>(pairs.size())));
-  // The threads of --threads (or all cores) shared out among the jobs, and restored when the study ends.
-  const ScopedThreadShare  threadShare(jobs);
-  std::atomic<std::size_t> next{ 0 };
-  std::atomic<std::size_t> finished{ 0 };
-  std::exception_ptr       firstError;
-  const auto               studyStart = std::chrono::steady_clock::now();
-
-  const auto runPair = [&](std::size_t pi) {
-    const auto &             pair = pairs[pi];
-    std::vector<std::string> measures;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      for (const auto & m : settings.measures)
-      {
-        if (!done.count(Key(pair.patient, pair.modality, m)))
-        {
-          measures.push_back(m);
-        }
-      }
-    }
-    StudyImageType::Pointer fixed, moving;
-    if (!measures.empty())
-    {
-      fixed = ReadImage<3>(pair.fixed);
-      moving = ReadImage<3>(pair.moving);
-      CornerErrors startErrors;
-      if (golds[pi].present)
-      {
-        startErrors = ErrorsAgainstGold(golds[pi], CentresAlignedTransform(fixed, moving), moving);
-      }
-      for (const auto & measure : measures)
-      {
-        const ClinicalRow row = RegisterMeasure(pair, golds[pi], fixed, moving, startErrors, measure, settings, out);
-        std::lock_guard<std::mutex> lock(mutex);
-        rows.push_back(row);
-        done.insert(Key(row.patient, row.pair, row.measure));
-        writeTables();
-        const std::size_t k = ++finished;
-        log(ProgressLine(
-          row, k, todo, std::chrono::duration<double>(std::chrono::steady_clock::now() - studyStart).count()));
-      }
-    }
-    std::vector<ClinicalRow> snapshot;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      snapshot = rows;
-    }
-    DrawPairFigures(pair, settings, out, snapshot, fixed.GetPointer(), moving.GetPointer(), mutex);
-  };
-  const auto worker = [&]() {
-    for (;;)
-    {
-      const std::size_t pi = next++;
-      if (pi >= pairs.size())
-      {
-        return;
-      }
-      try
-      {
-        runPair(pi);
-      }
-      catch (...)
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!firstError)
-        {
-          firstError = std::current_exception();
-        }
-        next = pairs.size();
-        return;
-      }
-    }
-  };
-  if (jobs == 1)
+  if (settings.log)
   {
-    worker();
+    settings.log("clinical: " + std::to_string(pairs.size()) + " pairs x " + std::to_string(settings.measures.size()) +
+                 " measures, " + std::to_string(rows.size()) + " already in " + runnerSettings.csvPath + ", " +
+                 std::to_string(plan.Rows() - plan.RowsDone()) + " to run");
   }
-  else
+  try
   {
-    std::vector<std::thread> threads;
-    for (unsigned int j = 0; j < jobs; ++j)
-    {
-      threads.emplace_back(worker);
-    }
-    for (auto & t : threads)
-    {
-      t.join();
-    }
+    runner.Run(plan, [&](const StudyJob & job) {
+      RunClinicalPair(pairs[job.index], golds[job.index], job, settings, out, runner, rows);
+    });
   }
-  writeTables();
-  if (firstError)
+  catch (...)
   {
-    std::rethrow_exception(firstError);
+    WriteClinicalTables(rows, settings, out);
+    throw;
   }
+  WriteClinicalTables(rows, settings, out);
   return rows;
 }
 

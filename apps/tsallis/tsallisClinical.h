@@ -174,8 +174,9 @@ struct ClinicalSettings
 {
   std::string              outputDirectory;
   std::vector<std::string> measures{ "ncc", "ecc", "mi", "nmi", "mit:0.9", "nmit:1.1" };
-  RegistrationOptions      registration; ///< metric ignored (one run per measure); progress ignored
-  unsigned int             jobs{ 1 };
+  RegistrationOptions      registration;     ///< metric ignored (one run per measure); progress ignored
+  unsigned int             jobs{ 1 };        ///< pairs registered at once (the threads are shared out among them)
+  unsigned int             threads{ 0 };     ///< ITK threads in all (--threads); 0: ITK's global default
   bool                     figures{ true };  ///< tracking charts (needs drawChart)
   bool                     overlays{ true }; ///< overlay figures (needs drawOverlay)
   /** When > 0: for pairs whose label starts with "pet", resolution matching with the fixed (MR) at 1 mm FWHM and
@@ -189,8 +190,9 @@ struct ClinicalSettings
   std::function<void(const LineChart &, const std::string &)>   drawChart;
 };
 
-/** Run (or resume) the study: rows already in DIR/clinical.csv (same patient, pair and measure) are skipped.
- * Writes DIR/clinical.csv (after every registration), DIR/clinical.md, DIR/clinical_summary.csv,
+/** Run (or resume) the study with a StudyRunner (tsallisStudyRunner.h), one job per pair: rows already in
+ * DIR/clinical.csv (same patient, pair and measure) are skipped, a last line without a newline is redone.
+ * Writes DIR/clinical.csv (a row appended after every registration), DIR/clinical.md, DIR/clinical_summary.csv,
  * DIR/clinical.json, DIR/transforms/<patient>_<pair>_<measure>.tfm and _rire.txt, DIR/tracking/*.csv and, with the
  * callbacks, DIR/figures/tracking_<patient>_<pair>.png (MakeTrackingChart) and DIR/figures/overlay_<patient>_<pair>.png
  * (MakeOverlayFigure: before, then each measure, from the written transforms). Images that cannot be read, or a gold

@@ -22,8 +22,7 @@
 #include "tsallisFigures.h"
 #include "tsallisPhantom.h"
 #include "tsallisRire.h"
-
-#include "itkMultiThreaderBase.h"
+#include "tsallisStudyRunner.h"
 
 #include <filesystem>
 #include <iostream>
@@ -181,11 +180,10 @@ tsallis::RunClinicalCommand(int argc, char * argv[])
     {
       parser.Fail(e.what());
     }
-    if (parser.IsSet("threads"))
-    {
-      itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(parser.GetInt("threads", 1, 1024));
-    }
-    const bool quiet = parser.GetFlag("quiet");
+    settings.threads = parser.IsSet("threads") ? static_cast<unsigned int>(parser.GetInt("threads", 1, 1024)) : 0u;
+    // --threads for all the command does (the phantoms too); the study shares them out among its jobs.
+    const StudyThreads commandThreads(1, settings.threads, false);
+    const bool         quiet = parser.GetFlag("quiet");
 
     std::vector<ClinicalPair> pairs;
     std::string               source;
