@@ -109,13 +109,130 @@ StudyDescription(const tsallis::ClinicalSettings & settings, std::size_t pairs, 
          " mm, final step finest/" + Json::FormatNumber(settings.registration.finalStepDivisor) +
          " mm; starting estimate: image centres aligned, no rotation.";
 }
+void
+AddClinicalOptions(tsallis::ArgumentParser & parser)
+{
+  parser.AddOption("out", "DIR", "output directory (created if needed)", "", true);
+  parser.AddOption("manifest", "FILE", "CSV list of pairs (see above)");
+  parser.AddOption("rire-dir", "DIR", "RIRE-style directory of patients (see above)");
+  parser.AddOption("rire-fixed", "LIST", "fixed modality directories of --rire-dir", "mr_T1");
+  parser.AddOption("rire-moving", "LIST", "moving modality directories of --rire-dir", "ct,pet");
+  parser.AddOption("phantoms", "N", "synthesise N phantom patients (seeds --seed, --seed+1, ...) into DIR/phantoms");
+  parser.AddOption("seed", "N", "first phantom seed", "1");
+  parser.AddOption("colin", "PATH", "Colin27 T1 for --phantoms", "/usr/share/mricron/templates/ch2.nii.gz");
+  parser.AddOption(
+    "measures", "LIST", "measures (ncc, ecc, mi, nmi, mit:Q, nmit:Q, mattes)", "ecc,mi,nmi,mit:0.9,nmit:1.1");
+  parser.AddOption("jobs", "N", "pairs registered in parallel (ITK threads are shared out)", "1");
+  parser.AddOption("threads", "N", "ITK threads in all (default: all cores)");
+  tsallis::AddScheduleOptions(parser, "levels");
+  parser.AddOption("bins", "N", "histogram bins per image", "64");
+  parser.AddOption("transform", "NAME", "euler | versor | similarity | affine", "euler");
+  parser.AddOption("pet-fwhm", "MM", "resolution matching for pet* pairs: MR 1 mm, PET this FWHM (0: off)", "0");
+  parser.AddFlag("no-figures", "no tracking charts");
+  parser.AddFlag("no-overlays", "no overlay figures (one per pair: MR in grey, the moving image's edges on top)");
+  parser.AddFlag("quiet", "no progress output");
+}
+
+/** The settings of the command line but the description, the metadata and the figures. */
+tsallis::ClinicalSettings
+ReadClinicalSettings(const tsallis::ArgumentParser & parser)
+{
+  using namespace tsallis;
+  const int sources =
+    (parser.IsSet("manifest") ? 1 : 0) + (parser.IsSet("rire-dir") ? 1 : 0) + (parser.IsSet("phantoms") ? 1 : 0);
+  if (sources != 1)
+  {
+    parser.Fail("give exactly one of --manifest, --rire-dir, --phantoms");
+  }
+  ClinicalSettings settings;
+  settings.outputDirectory = parser.GetString("out");
+  try
+  {
+    settings.measures = ParseMeasureList(parser.GetString("measures"));
+  }
+  catch (const std::invalid_argument & e)
+  {
+    parser.Fail(e.what());
+  }
+  settings.jobs = static_cast<unsigned int>(parser.GetInt("jobs", 1, 64));
+  ReadScheduleOptions(parser, "levels", settings.registration);
+  settings.registration.bins = static_cast<unsigned int>(parser.GetInt("bins", 2, 4096));
+  settings.registration.transform = parser.GetString("transform");
+  settings.petFWHM = parser.GetDouble("pet-fwhm", 0.0, 100.0);
+  try
+  {
+    VerifyRegistrationOptions(settings.registration);
+  }
+  catch (const std::invalid_argument & e)
+  {
+    parser.Fail(e.what());
+  }
+  settings.threads = parser.IsSet("threads") ? static_cast<unsigned int>(parser.GetInt("threads", 1, 1024)) : 0u;
+  return settings;
+}
+
+/** --phantoms N: synthesise the phantoms that are not there yet into DIR/phantoms, list their pairs in
+ * DIR/phantoms/manifest.csv. */
+std::vector<tsallis::ClinicalPair>
+PhantomPairs(const tsallis::ArgumentParser & parser, const std::string & outputDirectory, bool quiet,
+             std::string & source)
+{
+  using namespace tsallis;
+  namespace fs = std::filesystem;
+  const int          n = parser.GetInt("phantoms", 1, 100);
+  const unsigned int first = static_cast<unsigned int>(parser.GetInt("seed", 0));
+  const std::string  colin = parser.GetString("colin");
+  if (!fs::is_regular_file(colin))
+  {
+    throw InputError("cannot read the Colin27 T1 '" + colin + "': no such file");
+  }
+  TissueModel               model;
+  bool                      built = false;
+  std::vector<ClinicalPair> pairs;
+  for (int i = 0; i < n; ++i)
+  {
+    const unsigned int seed = first + static_cast<unsigned int>(i);
+    const std::string  dir = (fs::path(outputDirectory) / "phantoms" / ("seed_" + std::to_string(seed))).string();
+    if (!quiet)
+    {
+      std::cout << "clinical: phantom seed " << seed << " in " << dir << std::endl;
+    }
+    MakePhantom(colin, seed, dir, &model, built);
+    const auto p = PairsForPhantomDirectory(dir, "phantom-seed-" + std::to_string(seed));
+    pairs.insert(pairs.end(), p.begin(), p.end());
+  }
+  CreateDirectories(outputDirectory);
+  WriteTextFile((fs::path(outputDirectory) / "phantoms" / "manifest.csv").string(), FormatClinicalManifest(pairs));
+  source = std::to_string(n) + " phantom patients (tsallis phantom, seeds from " + std::to_string(first) +
+           "; manifest in phantoms/manifest.csv)";
+  return pairs;
+}
+
+/** The pairs of --manifest, --rire-dir or --phantoms, and what they are (for the description). */
+std::vector<tsallis::ClinicalPair>
+ReadPairs(const tsallis::ArgumentParser & parser, const std::string & outputDirectory, bool quiet, std::string & source)
+{
+  using namespace tsallis;
+  if (parser.IsSet("manifest"))
+  {
+    source = "the manifest " + parser.GetString("manifest");
+    return ReadClinicalManifest(parser.GetString("manifest"));
+  }
+  if (parser.IsSet("rire-dir"))
+  {
+    source = "the RIRE directory " + parser.GetString("rire-dir");
+    return ScanRireDirectory(parser.GetString("rire-dir"),
+                             SplitNames(parser.GetString("rire-fixed")),
+                             SplitNames(parser.GetString("rire-moving")));
+  }
+  return PhantomPairs(parser, outputDirectory, quiet, source);
+}
 } // namespace
 
 int
 tsallis::RunClinicalCommand(int argc, char * argv[])
 {
   return tsallis::RunCommand(commandName, [&]() -> int {
-    namespace fs = std::filesystem;
     ArgumentParser parser(
       commandName,
       "Experiment 3 of Amaral-Silva et al. (RIRE protocol): register every pair from the image centres aligned with "
@@ -128,107 +245,17 @@ tsallis::RunClinicalCommand(int argc, char * argv[])
       "RIRE directory: DIR/patient_XXX/ (or training_XXX/) with one sub-directory per modality (ct, pet, mr_T1, "
       "mr_T1_rectified, ...) holding a .mhd image or a DICOM series; gold standards, when present, in "
       "patient_XXX/<moving>_<fixed>.standard|.txt|_rire.txt (or patient_XXX/gold/).");
-    parser.AddOption("out", "DIR", "output directory (created if needed)", "", true);
-    parser.AddOption("manifest", "FILE", "CSV list of pairs (see above)");
-    parser.AddOption("rire-dir", "DIR", "RIRE-style directory of patients (see above)");
-    parser.AddOption("rire-fixed", "LIST", "fixed modality directories of --rire-dir", "mr_T1");
-    parser.AddOption("rire-moving", "LIST", "moving modality directories of --rire-dir", "ct,pet");
-    parser.AddOption("phantoms", "N", "synthesise N phantom patients (seeds --seed, --seed+1, ...) into DIR/phantoms");
-    parser.AddOption("seed", "N", "first phantom seed", "1");
-    parser.AddOption("colin", "PATH", "Colin27 T1 for --phantoms", "/usr/share/mricron/templates/ch2.nii.gz");
-    parser.AddOption(
-      "measures", "LIST", "measures (ncc, ecc, mi, nmi, mit:Q, nmit:Q, mattes)", "ecc,mi,nmi,mit:0.9,nmit:1.1");
-    parser.AddOption("jobs", "N", "pairs registered in parallel (ITK threads are shared out)", "1");
-    parser.AddOption("threads", "N", "ITK threads in all (default: all cores)");
-    AddScheduleOptions(parser, "levels");
-    parser.AddOption("bins", "N", "histogram bins per image", "64");
-    parser.AddOption("transform", "NAME", "euler | versor | similarity | affine", "euler");
-    parser.AddOption("pet-fwhm", "MM", "resolution matching for pet* pairs: MR 1 mm, PET this FWHM (0: off)", "0");
-    parser.AddFlag("no-figures", "no tracking charts");
-    parser.AddFlag("no-overlays", "no overlay figures (one per pair: MR in grey, the moving image's edges on top)");
-    parser.AddFlag("quiet", "no progress output");
+    AddClinicalOptions(parser);
     if (!parser.Parse(argc, argv))
     {
       return 0;
     }
-    const int sources =
-      (parser.IsSet("manifest") ? 1 : 0) + (parser.IsSet("rire-dir") ? 1 : 0) + (parser.IsSet("phantoms") ? 1 : 0);
-    if (sources != 1)
-    {
-      parser.Fail("give exactly one of --manifest, --rire-dir, --phantoms");
-    }
-    ClinicalSettings settings;
-    settings.outputDirectory = parser.GetString("out");
-    try
-    {
-      settings.measures = ParseMeasureList(parser.GetString("measures"));
-    }
-    catch (const std::invalid_argument & e)
-    {
-      parser.Fail(e.what());
-    }
-    settings.jobs = static_cast<unsigned int>(parser.GetInt("jobs", 1, 64));
-    ReadScheduleOptions(parser, "levels", settings.registration);
-    settings.registration.bins = static_cast<unsigned int>(parser.GetInt("bins", 2, 4096));
-    settings.registration.transform = parser.GetString("transform");
-    settings.petFWHM = parser.GetDouble("pet-fwhm", 0.0, 100.0);
-    try
-    {
-      VerifyRegistrationOptions(settings.registration);
-    }
-    catch (const std::invalid_argument & e)
-    {
-      parser.Fail(e.what());
-    }
-    settings.threads = parser.IsSet("threads") ? static_cast<unsigned int>(parser.GetInt("threads", 1, 1024)) : 0u;
+    ClinicalSettings settings = ReadClinicalSettings(parser);
     // --threads for all the command does (the phantoms too); the study shares them out among its jobs.
     const StudyThreads commandThreads(1, settings.threads, false);
     const bool         quiet = parser.GetFlag("quiet");
-
-    std::vector<ClinicalPair> pairs;
-    std::string               source;
-    if (parser.IsSet("manifest"))
-    {
-      pairs = ReadClinicalManifest(parser.GetString("manifest"));
-      source = "the manifest " + parser.GetString("manifest");
-    }
-    else if (parser.IsSet("rire-dir"))
-    {
-      pairs = ScanRireDirectory(parser.GetString("rire-dir"),
-                                SplitNames(parser.GetString("rire-fixed")),
-                                SplitNames(parser.GetString("rire-moving")));
-      source = "the RIRE directory " + parser.GetString("rire-dir");
-    }
-    else
-    {
-      const int          n = parser.GetInt("phantoms", 1, 100);
-      const unsigned int first = static_cast<unsigned int>(parser.GetInt("seed", 0));
-      const std::string  colin = parser.GetString("colin");
-      if (!fs::is_regular_file(colin))
-      {
-        throw InputError("cannot read the Colin27 T1 '" + colin + "': no such file");
-      }
-      TissueModel model;
-      bool        built = false;
-      for (int i = 0; i < n; ++i)
-      {
-        const unsigned int seed = first + static_cast<unsigned int>(i);
-        const std::string  dir =
-          (fs::path(settings.outputDirectory) / "phantoms" / ("seed_" + std::to_string(seed))).string();
-        if (!quiet)
-        {
-          std::cout << "clinical: phantom seed " << seed << " in " << dir << std::endl;
-        }
-        MakePhantom(colin, seed, dir, &model, built);
-        const auto p = PairsForPhantomDirectory(dir, "phantom-seed-" + std::to_string(seed));
-        pairs.insert(pairs.end(), p.begin(), p.end());
-      }
-      CreateDirectories(settings.outputDirectory);
-      WriteTextFile((fs::path(settings.outputDirectory) / "phantoms" / "manifest.csv").string(),
-                    FormatClinicalManifest(pairs));
-      source = std::to_string(n) + " phantom patients (tsallis phantom, seeds from " + std::to_string(first) +
-               "; manifest in phantoms/manifest.csv)";
-    }
+    std::string        source;
+    const auto         pairs = ReadPairs(parser, settings.outputDirectory, quiet, source);
     settings.description = StudyDescription(settings, pairs.size(), source);
     std::string command = "tsallis clinical";
     for (int i = 0; i < argc; ++i)
