@@ -95,6 +95,9 @@ if(TARGET TsallisTool)
   # The corner error between two transform files, for results of other tools (utilities/compare-peers.sh).
   add_executable(TsallisCornerError TsallisCornerError.cxx)
   target_link_libraries(TsallisCornerError PRIVATE TsallisTool ${ITK_LIBRARIES})
+  # The capture-range study's random starts as transform files, for other tools (utilities/compare-peers.sh).
+  add_executable(TsallisCaptureStarts TsallisCaptureStarts.cxx)
+  target_link_libraries(TsallisCaptureStarts PRIVATE TsallisTool ${ITK_LIBRARIES})
 endif()
 
 # The tool's error contract, end to end: each test runs the built tsallis binary once on a bad command line or bad

@@ -12,6 +12,10 @@
 #     MODALITIES  moving images, "ct" and/or "pet" (default "ct");
 #     METHODS     which methods to run, in this order (default "tsallis elastix mattes-rsgd mattes-hc"; also
 #                 tsallis-fast).
+#     CAPTURE     LEVEL:STARTS (e.g. 30:20): afterwards, also the capture-range comparison of
+#                 utilities/compare-capture-range.sh (this tool's presets and elastix from the very same random
+#                 starts) on the same seeds and modalities, for the methods tsallis, tsallis-fast, elastix among
+#                 METHODS.
 #
 # A pair: `tsallis phantom --out WORK_DIR/phantom-SEED --seed SEED` (RIRE-like MR, CT and PET built from Colin27,
 # with the true MR -> CT and MR -> PET transforms). Fixed = mr.nii.gz, moving = ct.nii.gz or pet.nii.gz. Methods:
@@ -38,7 +42,7 @@
 set -euo pipefail
 
 if [[ $# -ne 2 ]]; then
-  sed -n '2,29p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,41p' "$0" | sed 's/^# \{0,1\}//'
   exit 2
 fi
 build=$(cd "$1" && pwd)
@@ -207,3 +211,10 @@ printf '%s\n' "${totals[@]}" | awk '
         a[1], a[2], wall[key], cpu[key], ratio, err[key] / n[key], n[key]
     }
   }'
+
+if [[ -n ${CAPTURE:-} ]]; then
+  captureMethods=$(for m in $methods; do [[ $m == tsallis || $m == tsallis-fast || $m == elastix ]] && printf '%s ' "$m"; done)
+  echo
+  CAPTURE=$CAPTURE SEEDS=$seeds MODALITIES=$modalities METHODS=$captureMethods THREADS=$threads \
+    "$(dirname "$0")/compare-capture-range.sh" "$build" "$work"
+fi
