@@ -202,6 +202,11 @@ public:
   static std::vector<std::string>
   GetPresetScheduleNames();
 
+  /** The name of the preset whose resolutions, final step divisor and voxel size the given schedule has (its own
+   * name is not looked at), or "custom". */
+  static std::string
+  GetPresetScheduleName(const Schedule & schedule);
+
   /** Sets SamplingResolutions, FinalStepDivisor and VoxelSize from a schedule (checked as each setter checks). */
   void
   SetSchedule(const Schedule & schedule);

@@ -115,20 +115,27 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::SetSchedule(
 }
 
 template <typename TFixedImage, typename TMovingImage>
-auto
-MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetSchedule() const -> Schedule
+std::string
+MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetPresetScheduleName(const Schedule & schedule)
 {
-  Schedule current{ "custom", m_SamplingResolutions, m_FinalStepDivisor, m_VoxelSize };
   for (const auto & name : GetPresetScheduleNames())
   {
     const Schedule preset = GetPresetSchedule(name);
-    if (preset.samplingResolutions == current.samplingResolutions &&
-        preset.finalStepDivisor == current.finalStepDivisor && preset.voxelSize == current.voxelSize)
+    if (preset.samplingResolutions == schedule.samplingResolutions &&
+        preset.finalStepDivisor == schedule.finalStepDivisor && preset.voxelSize == schedule.voxelSize)
     {
-      current.name = name;
-      break;
+      return name;
     }
   }
+  return "custom";
+}
+
+template <typename TFixedImage, typename TMovingImage>
+auto
+MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetSchedule() const -> Schedule
+{
+  Schedule current{ "", m_SamplingResolutions, m_FinalStepDivisor, m_VoxelSize };
+  current.name = GetPresetScheduleName(current);
   return current;
 }
 

@@ -862,6 +862,14 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
   EXPECT_EQ(RegistrationType::GetPresetScheduleNames(), std::vector<std::string>({ "paper", "fast" }));
   EXPECT_THROW(RegistrationType::GetPresetSchedule("quick"), itk::ExceptionObject);
 
+  // The name comes from the values, not from the schedule's own name.
+  auto renamed = fast;
+  renamed.name = "paper";
+  EXPECT_EQ(RegistrationType::GetPresetScheduleName(renamed), "fast");
+  renamed.voxelSize = 1.0;
+  EXPECT_EQ(RegistrationType::GetPresetScheduleName(renamed), "custom");
+  EXPECT_EQ(RegistrationType::GetPresetScheduleName(paper), "paper");
+
   // A new registration runs the paper's schedule; SetSchedule() sets all three values; a change names it custom.
   auto registration = RegistrationType::New();
   EXPECT_EQ(registration->GetSchedule().name, "paper");

@@ -91,16 +91,8 @@ ReadScheduleOptions(const ArgumentParser & parser, const std::string & levelsOpt
 std::string
 ScheduleName(const RegistrationOptions & options)
 {
-  for (const auto & name : ScheduleRegistration::GetPresetScheduleNames())
-  {
-    const auto schedule = ScheduleRegistration::GetPresetSchedule(name);
-    if (schedule.samplingResolutions == options.levels && schedule.finalStepDivisor == options.finalStepDivisor &&
-        schedule.voxelSize == options.voxelSize)
-    {
-      return name;
-    }
-  }
-  return "custom";
+  return ScheduleRegistration::GetPresetScheduleName(
+    { "", options.levels, options.finalStepDivisor, options.voxelSize });
 }
 
 void
