@@ -779,8 +779,11 @@ FormatCaptureRangeTable(const CaptureRangeOptions & options, const std::vector<C
         "paper's \"Correlation\" row: its text calls the row ECC (\"Curiously ECC presented better success rates "
         "than MI\"), but ECC = 2 - 2/NMI is a monotone function of NMI, so on the same histogram it takes every "
         "hill-climbing step NMI takes (the ECC and NMI rows here are equal), while the paper's row differs from its "
-        "NMI row (CT, 30 mm 30 deg, TF1: 39 against 50). The row is therefore most likely NCC, the fourth cost "
-        "function of the paper's introduction, or an ECC on another histogram; both are given.\n\n";
+        "NMI row (CT, 30 mm 30 deg, TF1: 39 against 50). NCC, the fourth cost function of the paper's "
+        "introduction, assumes a linear relation between the intensities, which CT or PET and MR do not have: on "
+        "the RIRE-like phantoms it recovers none of the starts, while the paper's row recovers most of them. "
+        "Neither reading reproduces the row; it is most likely an ECC computed on another histogram (the paper "
+        "gives no details). Both are given.\n\n";
   // One table: a header, then a row per measure with a cell per level and field of view.
   auto table = [&](const std::function<std::string(const Cell &)> & cellText) {
     os << "| Measure |";
