@@ -32,6 +32,9 @@ itk_module(TsallisRegistration
     ITKImageIntensity
     ITKIOImageBase
     ITKIOPNG
+    ITKIOJPEG
+    ITKIOTIFF
+    ITKIOBMP
     ITKIOMeta
     ITKIONIFTI
     ITKIONRRD

@@ -32,6 +32,7 @@ add_library(TsallisTool STATIC
   tsallis/tsallisErrors.cxx
   tsallis/tsallisFiles.cxx
   tsallis/tsallisImageIO.cxx
+  tsallis/tsallisPictureChecks.cxx
   tsallis/tsallisJson.cxx
   tsallis/tsallisPhantom.cxx
   tsallis/tsallisRire.cxx
@@ -51,6 +52,10 @@ if(TARGET gdcmDSED) # a system GDCM; ITK's own GDCM links its gdcm::Reader with 
   target_link_libraries(TsallisTool PRIVATE gdcmDSED)
 endif()
 target_link_libraries(TsallisTool PUBLIC TsallisRegistration ${ITK_LIBRARIES})
+# libpng and libjpeg themselves (tsallisPictureChecks.cxx decodes PNG and JPEG files before ITK reads them): the
+# libraries ITK's PNG and JPEG readers use.
+target_include_directories(TsallisTool PRIVATE ${ITKPNG_INCLUDE_DIRS} ${ITKJPEG_INCLUDE_DIRS})
+target_link_libraries(TsallisTool PRIVATE ${ITKPNG_LIBRARIES} ${ITKJPEG_LIBRARIES})
 
 # Figures: the only translation unit that includes VTK.
 add_library(TsallisFigures STATIC tsallis/tsallisFigures.cxx)

@@ -3,6 +3,7 @@
  *=========================================================================*/
 #include "tsallisImageIO.h"
 #include "tsallisFiles.h"
+#include "tsallisPictureChecks.h"
 
 #include "gdcmReader.h"
 #include "gdcmTrace.h"
@@ -316,7 +317,7 @@ CheckNiftiHeader(const std::string & path)
   }
 }
 
-/** What ITK's readers would accept silently or refuse with a misleading message; an empty file. */
+/** What ITK's readers would accept silently, refuse with a misleading message, or crash on; an empty file. */
 void
 CheckFileBeforeReading(const std::string & path)
 {
@@ -337,6 +338,10 @@ CheckFileBeforeReading(const std::string & path)
   else if (EndsWith(lower, ".nii") || EndsWith(lower, ".nii.gz") || EndsWith(lower, ".hdr"))
   {
     CheckNiftiHeader(path);
+  }
+  else
+  {
+    CheckPictureFile(path); // PNG, JPEG, TIFF, BMP
   }
 }
 

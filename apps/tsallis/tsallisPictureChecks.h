@@ -1,0 +1,27 @@
+/*=========================================================================
+ *  Checks of the 2D picture formats (PNG, JPEG, TIFF, BMP) made before ITK
+ *  reads a file, for what ITK's readers do with a malformed one: libpng
+ *  aborts the process on a truncated or corrupt header (ITK sets no error
+ *  handler for it), ITK's JPEG reader crashes on a corrupt header and reads a
+ *  truncated file silently, libtiff prints its warnings to stderr, and ITK's
+ *  BMP reader reads past the end of a truncated file.
+ *=========================================================================*/
+#ifndef tsallisPictureChecks_h
+#define tsallisPictureChecks_h
+
+#include <string>
+
+namespace tsallis
+{
+
+/** Checks a file whose extension names a picture format (.png; .jpg, .jpeg; .tif, .tiff; .bmp, any case), and
+ * does nothing for other extensions: the file must start with its format's signature, and be complete and
+ * decodable. PNG and JPEG files are decoded in full (libpng, libjpeg; nothing is printed); TIFF directories and
+ * BMP headers are checked against the file's size (every strip or tile inside the file). Throws InputError with
+ * one line "cannot read image '<path>': <problem>" (for example "the file is truncated: ..."). */
+void
+CheckPictureFile(const std::string & path);
+
+} // namespace tsallis
+
+#endif
