@@ -15,11 +15,12 @@
  *  limitations under the License.
  *
  *=========================================================================*/
-// Malformed binary inputs, end to end: each case writes a valid image with ITK (NIfTI, PNG, a DICOM series), spoils
-// it (truncated, a header that lies about the data, a NaN spacing, a second volume, a truncated slice), runs the
-// built tsallis binary on it and checks the tool's contract: exit code 2, one line on stderr that names the file
-// and the problem (ITK's, NIfTI's and GDCM's own warnings folded into it, not printed above it), no output
-// written, every input unchanged. The text formats' cases are CLI tests (test/CheckToolCommand.cmake).
+// Malformed binary inputs, end to end: each case writes a valid image with ITK (NIfTI, PNG, JPEG, TIFF, BMP, a DICOM
+// series), spoils it (truncated, a header that lies about the data or is garbage, a NaN spacing, a second volume, a
+// truncated slice), runs the built tsallis binary on it and checks the tool's contract: exit code 2, one line on
+// stderr that names the file and the problem (ITK's, NIfTI's, GDCM's, libpng's, libjpeg's and libtiff's own
+// warnings folded into it, not printed above it), no output written, every input unchanged. The text formats' cases
+// and the empty files of every format are CLI tests (test/CheckToolCommand.cmake).
 #include "itkGDCMImageIO.h"
 #include "itkImageFileWriter.h"
 #include "itkImageRegionIteratorWithIndex.h"
@@ -101,6 +102,39 @@ WriteBytes(const fs::path & path, const std::string & bytes)
 {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << bytes;
+}
+
+/** Overwrite bytes of a file from offset on. */
+void
+Overwrite(const fs::path & path, std::size_t offset, const std::string & bytes)
+{
+  std::string contents = ReadBytes(path);
+  contents.replace(offset, bytes.size(), bytes);
+  WriteBytes(path, contents);
+}
+
+/** Set the value of a one-value LONG entry of the first directory of a little-endian TIFF file (ITK writes those). */
+void
+SetTiffLong(const fs::path & path, std::uint16_t tag, std::uint32_t value)
+{
+  std::string   bytes = ReadBytes(path);
+  std::uint32_t directory = 0;
+  std::uint16_t entries = 0;
+  std::memcpy(&directory, &bytes[4], 4);
+  std::memcpy(&entries, &bytes[directory], 2);
+  for (std::uint16_t e = 0; e < entries; ++e)
+  {
+    const std::size_t at = directory + 2 + 12 * e;
+    std::uint16_t     entryTag = 0;
+    std::memcpy(&entryTag, &bytes[at], 2);
+    if (entryTag == tag)
+    {
+      std::memcpy(&bytes[at + 8], &value, 4);
+      WriteBytes(path, bytes);
+      return;
+    }
+  }
+  FAIL() << "no TIFF tag " << tag << " in " << path;
 }
 
 /** Keep the first fraction of a file. */
@@ -211,6 +245,19 @@ operator<<(std::ostream & os, const MalformedCase & c)
   return os << c.name;
 }
 
+/** A valid fixed picture and a spoilt moving picture of one format (the extension). */
+std::pair<fs::path, fs::path>
+Pictures(const fs::path & dir, const std::string & extension, const std::function<void(const fs::path &)> & spoil)
+{
+  using Picture = itk::Image<unsigned char, 2>;
+  const fs::path fixed = dir / ("fixed" + extension);
+  const fs::path moving = dir / ("moving" + extension);
+  Write(Pattern<Picture>({ { 32, 32 } }).GetPointer(), fixed);
+  Write(Pattern<Picture>({ { 32, 32 } }).GetPointer(), moving);
+  spoil(moving);
+  return { fixed, moving };
+}
+
 std::pair<fs::path, fs::path>
 Volumes(const fs::path & dir, const std::string & movingName, const std::function<void(const fs::path &)> & spoil)
 {
@@ -279,15 +326,62 @@ const MalformedCase cases[] = {
       });
     },
     R"(it is 4D \(16x16x8x2, 2 volumes\); only a single 2D or 3D image is supported)" },
-  { "TruncatedPng",
+  { "TruncatedPng", // ITK's reader said only "Error while reading file"
+    [](const fs::path & dir) { return Pictures(dir, ".png", [](const fs::path & p) { Cut(p, 0.6); }); },
+    R"(the file is truncated: its data end at byte [0-9]+, at row [0-9]+ of its 32 rows)" },
+  { "PngCutInsideItsHeader", // libpng aborted the process: ITK sets no error handler while it reads the header
+    [](const fs::path & dir) { return Pictures(dir, ".png", [](const fs::path & p) { fs::resize_file(p, 26); }); },
+    R"(the file is truncated: its data end at byte 26, inside its PNG header)" },
+  { "PngWithAGarbageHeader", // the IHDR chunk after the signature overwritten: libpng aborted the process
     [](const fs::path & dir) {
-      using Picture = itk::Image<unsigned char, 2>;
-      Write(Pattern<Picture>({ { 32, 32 } }).GetPointer(), dir / "fixed.png");
-      Write(Pattern<Picture>({ { 32, 32 } }).GetPointer(), dir / "moving.png");
-      Cut(dir / "moving.png", 0.6);
-      return std::make_pair(dir / "fixed.png", dir / "moving.png");
+      return Pictures(dir, ".png", [](const fs::path & p) { Overwrite(p, 8, std::string(32, 'X')); });
     },
-    R"(it is truncated or corrupt \(.+\))" },
+    R"(the file is truncated or its PNG header corrupt: its data end at byte [0-9]+, inside its PNG header )"
+    R"(\(libpng: XXXX: chunk data is too large\))" },
+  { "PngWithACorruptHeader", // the image size in IHDR overwritten
+    [](const fs::path & dir) {
+      return Pictures(dir, ".png", [](const fs::path & p) { Overwrite(p, 16, std::string(8, 'X')); });
+    },
+    R"(it is not a valid PNG file \(libpng: IHDR: CRC error\))" },
+  { "TruncatedJpeg", // libjpeg only warned, ITK filled the missing rows and registered them
+    [](const fs::path & dir) { return Pictures(dir, ".jpg", [](const fs::path & p) { Cut(p, 0.6); }); },
+    R"(the file is truncated: its JPEG data end at byte [0-9]+, before the image is complete )"
+    R"(\(libjpeg: Premature end of JPEG file\))" },
+  { "JpegWithAGarbageHeader", // the segments after the start-of-image marker overwritten: ITK's reader crashed
+    [](const fs::path & dir) {
+      return Pictures(dir, ".jpg", [](const fs::path & p) { Overwrite(p, 8, std::string(32, 'X')); });
+    },
+    R"(it is not a valid JPEG file \(libjpeg: Quantization table 0x00 was not defined; Corrupt JPEG data: [0-9]+ )"
+    R"(extraneous bytes before marker 0x[0-9a-f]+\))" },
+  { "JpegThatIsNotAJpeg",
+    [](const fs::path & dir) {
+      return Pictures(dir, ".jpg", [](const fs::path & p) { WriteBytes(p, std::string(1000, 'X')); });
+    },
+    R"(it is not a JPEG file \(it does not start with the JPEG start-of-image marker\))" },
+  { "TruncatedTiff", // ITK writes the directory after the pixels: a cut file was "not recognised"
+    [](const fs::path & dir) { return Pictures(dir, ".tif", [](const fs::path & p) { Cut(p, 0.6); }); },
+    R"(the file is truncated or its TIFF header corrupt: its first image directory starts at byte [0-9]+, )"
+    R"(after the end of the file \([0-9]+ bytes\))" },
+  { "TiffWhoseStripEndsAfterTheFile", // libtiff printed warnings above ITK's "Problem reading the row: 0"
+    [](const fs::path & dir) {
+      return Pictures(dir, ".tif", [](const fs::path & p) { SetTiffLong(p, 273, 3000); }); // StripOffsets
+    },
+    R"(the file is truncated: strip 0 of its first image directory \(1024 bytes at byte 3000\) ends after the )"
+    R"(end of the file \([0-9]+ bytes\))" },
+  { "TiffWithAGarbageHeader", // the directory offset overwritten
+    [](const fs::path & dir) { return Pictures(dir, ".tif", [](const fs::path & p) { Overwrite(p, 4, "XXXX"); }); },
+    R"(the file is truncated or its TIFF header corrupt: its first image directory starts at byte 1482184792, )"
+    R"(after the end of the file \([0-9]+ bytes\))" },
+  { "TruncatedBmp", // ITK's reader read past the end of the file
+    [](const fs::path & dir) { return Pictures(dir, ".bmp", [](const fs::path & p) { Cut(p, 0.6); }); },
+    R"(the file is truncated: it has [0-9]+ bytes, but its BMP header gives pixel data up to byte 2102 )"
+    R"(\(32 x 32 pixels, 8 bits\))" },
+  { "BmpWithAGarbageHeader",
+    [](const fs::path & dir) {
+      return Pictures(dir, ".bmp", [](const fs::path & p) { Overwrite(p, 2, std::string(32, 'X')); });
+    },
+    R"(it is not a valid BMP file \(its header gives an information header of 1482184792 bytes; 12, 40, 108 or )"
+    R"(124 expected\))" },
   { "DicomSeriesWithATruncatedSlice", // GDCM reads it, fills the rest and only warns
     [](const fs::path & dir) {
       WriteVolume(dir / "fixed.nii");
@@ -325,7 +419,7 @@ TEST_P(TsallisToolMalformedInput, RefusedWithOneLineAndNothingWritten)
   const std::string line = stderrText.substr(0, stderrText.find('\n'));
   const std::string expected = "tsallis register: cannot read image '" + moving.string() + "': " + c.problem;
   EXPECT_TRUE(std::regex_match(line, std::regex(expected))) << line << "\n  expected: " << expected;
-  EXPECT_EQ(line.find("0x"), std::string::npos) << line; // no ITK object address
+  EXPECT_FALSE(std::regex_search(line, std::regex("0x[0-9a-fA-F]{8,}"))) << line; // no ITK object address
 
   EXPECT_FALSE(fs::exists(output));
   EXPECT_EQ(Snapshot(dir), before) << "an input was changed, or a file was written";
