@@ -46,10 +46,11 @@ add_library(TsallisTool STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/tsallisPaperData.cxx
   )
 target_include_directories(TsallisTool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tsallis)
-# GDCM itself (tsallisImageIO.cxx reads each DICOM slice once with GDCM's warnings on, which ITK turns off).
+# GDCM itself (tsallisImageIO.cxx scans a series' slice headers with gdcm::Scanner, and names a truncated slice by
+# reading it with GDCM's warnings on, which ITK turns off).
 target_include_directories(TsallisTool PRIVATE ${ITKGDCM_INCLUDE_DIRS})
 if(TARGET gdcmDSED) # a system GDCM; ITK's own GDCM links its gdcm::Reader with its ITK libraries
-  target_link_libraries(TsallisTool PRIVATE gdcmDSED)
+  target_link_libraries(TsallisTool PRIVATE gdcmDSED gdcmMSFF)
 endif()
 target_link_libraries(TsallisTool PUBLIC TsallisRegistration ${ITK_LIBRARIES})
 # libpng and libjpeg themselves (tsallisPictureChecks.cxx decodes PNG and JPEG files before ITK reads them): the

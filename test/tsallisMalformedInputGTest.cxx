@@ -170,13 +170,13 @@ WriteVolume(const fs::path & path, bool compress = false)
   Write(Pattern<Volume>({ { 16, 16, 8 } }).GetPointer(), path, compress);
 }
 
-/** A DICOM series of 6 slices of 12x10 (one file per slice, each with its own position). */
+/** A DICOM series of 6 slices of 12 x rows, 2.5 mm apart (one file per slice, each with its own position). */
 void
-WriteDicomSeries(const fs::path & directory)
+WriteDicomSeries(const fs::path & directory, unsigned int rows = 10)
 {
   using SliceVolume = itk::Image<short, 3>;
   using Slice = itk::Image<short, 2>;
-  const SliceVolume::SizeType size = { { 12, 10, 6 } };
+  const SliceVolume::SizeType size = { { 12, rows, 6 } };
   auto                        volume = Pattern<SliceVolume>(size);
   const double                spacing[3] = { 0.75, 0.75, 2.5 };
   volume->SetSpacing(spacing);
@@ -390,6 +390,25 @@ const MalformedCase cases[] = {
       return std::make_pair(dir / "fixed.nii", dir / "series");
     },
     R"(its slice '[^']*slice3.dcm' is truncated or corrupt \(its pixel data stop before the end its header gives\))" },
+  { "DicomSeriesWithAMissingSlice", // ITK's series reader only warns, and stacks the slices 3.125 mm apart
+    [](const fs::path & dir) {
+      WriteVolume(dir / "fixed.nii");
+      WriteDicomSeries(dir / "series");
+      fs::remove(dir / "series" / "slice3.dcm");
+      return std::make_pair(dir / "fixed.nii", dir / "series");
+    },
+    R"(its 5 slices are not evenly spaced: '[^']*slice2.dcm' and '[^']*slice4.dcm' are 5 mm apart, the other )"
+    R"(neighbouring slices 2.5 mm \(a slice missing between them\?\))" },
+  { "DicomSeriesWithSlicesOfDifferentSizes", // GDCMSeriesFileNames splits the series; the tool read its first part
+    [](const fs::path & dir) {
+      WriteVolume(dir / "fixed.nii");
+      WriteDicomSeries(dir / "series");
+      WriteDicomSeries(dir / "taller", 11);
+      fs::copy_file(dir / "taller" / "slice3.dcm", dir / "series" / "slice3.dcm", fs::copy_options::overwrite_existing);
+      fs::remove_all(dir / "taller");
+      return std::make_pair(dir / "fixed.nii", dir / "series");
+    },
+    R"(its slices differ in size: '[^']*slice3.dcm' is 12x11 pixels, the other 5 \(like '[^']*slice0.dcm'\) 12x10)" },
 };
 
 class TsallisToolMalformedInput : public testing::TestWithParam<MalformedCase>

@@ -5,7 +5,9 @@
 #include "tsallisFiles.h"
 #include "tsallisPictureChecks.h"
 
+#include "gdcmDirectory.h"
 #include "gdcmReader.h"
+#include "gdcmScanner.h"
 #include "gdcmTrace.h"
 #include "itkGDCMImageIO.h"
 #include "itkGDCMSeriesFileNames.h"
@@ -23,6 +25,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <mutex>
 #include <regex>
@@ -513,41 +516,67 @@ CheckAtMost3D(const ImageInformation & info)
                    " volumes); only a single 2D or 3D image is supported");
 }
 
-/** GDCM reads a slice whose pixel data stop early and fills the rest; it says so only by a warning, which ITK turns
- * off. So every slice is read once with GDCM's warnings on (and caught), and a short one is refused, named. */
+/** GDCM's warnings (which ITK turns off) into a string while it exists; the previous stream and flag are restored on
+ * every exit. */
+class GdcmWarnings
+{
+public:
+  GdcmWarnings()
+    : m_PreviousStream(gdcm::Trace::GetWarningStream())
+    , m_PreviousFlag(gdcm::Trace::GetWarningFlag())
+  {
+    gdcm::Trace::SetWarningStream(m_Text);
+    gdcm::Trace::WarningOn();
+  }
+  ~GdcmWarnings()
+  {
+    gdcm::Trace::SetWarning(m_PreviousFlag);
+    gdcm::Trace::SetWarningStream(m_PreviousStream);
+  }
+  ITK_DISALLOW_COPY_AND_MOVE(GdcmWarnings);
+
+  std::string
+  Text() const
+  {
+    return m_Text.str();
+  }
+  void
+  Clear()
+  {
+    m_Text.str("");
+  }
+  /** GDCM reads a slice whose pixel data stop early, fills the rest and says so only by this warning. */
+  bool
+  SawIncompletePixelData() const
+  {
+    return m_Text.str().find("Incomplete Pixel Data") != std::string::npos;
+  }
+
+private:
+  std::ostringstream m_Text;
+  std::ostream &     m_PreviousStream;
+  const bool         m_PreviousFlag;
+};
+
+/** Names the slice of a series that GDCM cannot read, or whose pixel data stop early: each slice is read again with
+ * GDCM's warnings on. Only called once reading the series failed or warned, so a good series is read once. */
 void
 CheckDicomSlices(const std::string & path, const std::vector<std::string> & files)
 {
-  struct WarningsOn // GDCM's warnings into a string while it exists, restored on every exit
-  {
-    std::ostringstream text;
-    std::ostream &     previousStream = gdcm::Trace::GetWarningStream();
-    const bool         previousFlag = gdcm::Trace::GetWarningFlag();
-    WarningsOn()
-    {
-      gdcm::Trace::SetWarningStream(text);
-      gdcm::Trace::WarningOn();
-    }
-    ~WarningsOn()
-    {
-      gdcm::Trace::SetWarning(previousFlag);
-      gdcm::Trace::SetWarningStream(previousStream);
-    }
-  };
   std::string problem;
   std::string slice;
   {
-    WarningsOn warnings;
+    GdcmWarnings warnings;
     for (const auto & file : files)
     {
-      warnings.text.str("");
+      warnings.Clear();
       gdcm::Reader reader;
       reader.SetFileName(file.c_str());
       if (!reader.Read())
       {
         problem = "GDCM cannot read it";
       }
-      else if (warnings.text.str().find("Incomplete Pixel Data") != std::string::npos)
+      else if (warnings.SawIncompletePixelData())
       {
         problem = "its pixel data stop before the end its header gives";
       }
@@ -565,16 +594,123 @@ CheckDicomSlices(const std::string & path, const std::vector<std::string> & file
   }
 }
 
-/** ITK's series reader only warns about slices that are not evenly spaced (a slice missing). */
-void
-CheckDicomSpacingWarning(const std::string & path, const std::vector<std::string> & files,
-                         const ReaderDiagnostics & diagnostics)
+std::string
+Millimetres(double value)
 {
-  const std::string printed = diagnostics.Text();
-  if (printed.find("Non uniform sampling or missing slices") != std::string::npos)
+  std::ostringstream text;
+  text << std::setprecision(4) << value << " mm";
+  return text.str();
+}
+
+/** The slices of a series must all have the size of the first one and lie evenly spaced along the normal of their
+ * orientation. ITK's series reader only warns about uneven spacing (a slice missing from the middle), without naming
+ * the slices, and places the slices on an even grid anyway; and GDCMSeriesFileNames splits a series whose slices
+ * differ in size into several, of which the tool would read the first. Only the slices' headers are read (up to the
+ * pixel data). */
+void
+CheckDicomSeriesGeometry(const std::string & path, const std::vector<std::string> & files)
+{
+  const gdcm::Tag seriesUid(0x0020, 0x000e), position(0x0020, 0x0032), orientation(0x0020, 0x0037),
+    rows(0x0028, 0x0010), columns(0x0028, 0x0011);
+  gdcm::Directory directory;
+  directory.Load(path, false);
+  gdcm::Scanner scanner;
+  for (const auto & tag : { seriesUid, position, orientation, rows, columns })
+  {
+    scanner.AddTag(tag);
+  }
+  if (!scanner.Scan(directory.GetFilenames()))
+  {
+    return; // ITK's reader says what is wrong
+  }
+  const auto value = [&scanner](const std::string & file, const gdcm::Tag & tag) {
+    const char * text = scanner.GetValue(file.c_str(), tag);
+    return text == nullptr ? std::string() : std::string(text);
+  };
+  const auto sizeOf = [&](const std::string & file) { return value(file, columns) + "x" + value(file, rows); };
+
+  // 1. One size: every file of the directory with the series' UID (GDCMSeriesFileNames groups them by size too).
+  const std::string uid = value(files.front(), seriesUid);
+  const std::string size = sizeOf(files.front());
+  std::size_t       sameSize = 0;
+  std::string       other;
+  for (const auto & file : directory.GetFilenames())
+  {
+    if (!scanner.IsKey(file.c_str()) || value(file, seriesUid) != uid)
+    {
+      continue;
+    }
+    if (sizeOf(file) == size)
+    {
+      ++sameSize;
+    }
+    else if (other.empty())
+    {
+      other = file;
+    }
+  }
+  if (!other.empty())
+  {
+    throw InputError("cannot read image '" + path + "': its slices differ in size: '" + other + "' is " +
+                     sizeOf(other) + " pixels, the other " + std::to_string(sameSize) + " (like '" + files.front() +
+                     "') " + size);
+  }
+
+  // 2. Even spacing along the slices' normal, within 1% of the median distance between neighbours.
+  if (files.size() < 3)
+  {
+    return;
+  }
+  const auto numbers = [](std::string text) { // a DICOM multi-valued decimal string: "x\\y\\z"
+    std::replace(text.begin(), text.end(), '\\', ' ');
+    std::vector<double> parsed;
+    std::istringstream  in(text);
+    for (double x; in >> x;)
+    {
+      parsed.push_back(x);
+    }
+    return parsed;
+  };
+  const auto cosines = numbers(value(files.front(), orientation));
+  if (cosines.size() != 6)
+  {
+    return; // no orientation: ITK stacks the slices with a spacing of 1
+  }
+  const double        normal[3] = { cosines[1] * cosines[5] - cosines[2] * cosines[4],
+                                    cosines[2] * cosines[3] - cosines[0] * cosines[5],
+                                    cosines[0] * cosines[4] - cosines[1] * cosines[3] };
+  std::vector<double> heights;
+  for (const auto & file : files)
+  {
+    const auto p = numbers(value(file, position));
+    if (p.size() != 3)
+    {
+      return; // no position: ITK stacks the slices with a spacing of 1
+    }
+    heights.push_back(p[0] * normal[0] + p[1] * normal[1] + p[2] * normal[2]);
+  }
+  std::vector<double> distances;
+  for (std::size_t i = 1; i < heights.size(); ++i)
+  {
+    distances.push_back(std::abs(heights[i] - heights[i - 1]));
+  }
+  std::vector<double> sorted = distances;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  std::size_t  worst = 0;
+  for (std::size_t i = 1; i < distances.size(); ++i)
+  {
+    if (std::abs(distances[i] - median) > std::abs(distances[worst] - median))
+    {
+      worst = i;
+    }
+  }
+  if (std::abs(distances[worst] - median) > 0.01 * median)
   {
     throw InputError("cannot read image '" + path + "': its " + std::to_string(files.size()) +
-                     " slices are not evenly spaced (a slice missing or unreadable?) (" + printed + ")");
+                     " slices are not evenly spaced: '" + files[worst] + "' and '" + files[worst + 1] + "' are " +
+                     Millimetres(distances[worst]) + " apart, the other neighbouring slices " + Millimetres(median) +
+                     (distances[worst] > 1.5 * median ? " (a slice missing between them?)" : ""));
   }
 }
 } // namespace
@@ -594,10 +730,11 @@ ReadImageInformation(const std::string & path)
     std::string               file = path;
     if (fs::is_directory(path, ec))
     {
-      const auto files = DicomSeriesFiles(path);
+      info.dicomFiles = DicomSeriesFiles(path);
+      CheckDicomSeriesGeometry(path, info.dicomFiles);
       info.isDicomSeries = true;
-      numberOfSlices = files.size();
-      file = files.front();
+      numberOfSlices = info.dicomFiles.size();
+      file = info.dicomFiles.front();
       io = itk::GDCMImageIO::New();
     }
     else
@@ -699,14 +836,28 @@ ReadImage(const std::string & path)
     typename ImageType::Pointer image;
     if (info.isDicomSeries)
     {
-      const auto files = DicomSeriesFiles(path);
-      auto       reader = itk::ImageSeriesReader<ImageType>::New();
+      // Each slice is read once, with GDCM's warnings on; a slice that fails or warns is then named.
+      auto reader = itk::ImageSeriesReader<ImageType>::New();
       reader->SetImageIO(itk::GDCMImageIO::New());
-      CheckDicomSlices(path, files);
-      reader->SetFileNames(files);
-      reader->Update();
+      reader->SetFileNames(info.dicomFiles);
+      bool incomplete = false;
+      try
+      {
+        const GdcmWarnings warnings;
+        reader->Update();
+        incomplete = warnings.SawIncompletePixelData();
+      }
+      catch (const itk::ExceptionObject &)
+      {
+        CheckDicomSlices(path, info.dicomFiles);
+        throw;
+      }
+      if (incomplete)
+      {
+        CheckDicomSlices(path, info.dicomFiles);
+        throw InputError("cannot read image '" + path + "': the pixel data of one of its slices stop early");
+      }
       image = reader->GetOutput();
-      CheckDicomSpacingWarning(path, files, diagnostics);
     }
     else
     {

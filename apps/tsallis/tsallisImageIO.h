@@ -31,10 +31,12 @@ struct ImageInformation
   unsigned int                     numberOfComponents{ 1 };
   std::string                      componentType;
   std::size_t                      componentBytes{ 0 };
+  std::vector<std::string>         dicomFiles; ///< a DICOM series' slices, in the order they are stacked
 };
 
-/** Read the header of an image file, or of the first file of the DICOM series in a directory. Throws
- * InputError when the path does not exist or no ITK ImageIO can read it. */
+/** Read the header of an image file, or of the first file of the DICOM series in a directory (whose slices' headers
+ * are checked: one size, even spacing). Throws InputError when the path does not exist, no ITK ImageIO can read it,
+ * or a series' slices differ in size or are not evenly spaced (a slice missing). */
 ImageInformation
 ReadImageInformation(const std::string & path);
 
