@@ -170,6 +170,37 @@ WriteVolume(const fs::path & path, bool compress = false)
   Write(Pattern<Volume>({ { 16, 16, 8 } }).GetPointer(), path, compress);
 }
 
+/** A NIfTI-2 volume of 16x16x8 floats (a 540-byte header with 64-bit dimensions, then the pixels at byte 544), as
+ * nibabel or the NIfTI-2 C library write it. */
+void
+WriteNifti2(const fs::path & path, bool compress)
+{
+  std::string header(540, '\0');
+  const auto  put = [&header](std::size_t offset, const auto & value) {
+    std::memcpy(&header[offset], &value, sizeof(value));
+  };
+  put(0, std::int32_t{ 540 });                // sizeof_hdr
+  header.replace(4, 8, "n+2\0\r\n\032\n", 8); // magic
+  put(12, std::int16_t{ 16 });                // datatype: float32
+  put(14, std::int16_t{ 32 });                // bitpix
+  const std::int64_t dim[8] = { 3, 16, 16, 8, 1, 1, 1, 1 };
+  const double       pixdim[8] = { 1, 1, 1, 2, 1, 1, 1, 1 };
+  put(16, dim);
+  put(104, pixdim);
+  put(168, std::int64_t{ 544 }); // vox_offset
+  put(176, 1.0);                 // scl_slope
+  put(344, std::int32_t{ 1 });   // qform_code: scanner
+  put(500, std::int32_t{ 2 });   // xyzt_units: mm
+  std::string pixels(16 * 16 * 8 * sizeof(float), '\0');
+  for (std::size_t i = 0; i < 16 * 16 * 8; ++i)
+  {
+    const float value = static_cast<float>(i % 17);
+    std::memcpy(&pixels[i * sizeof(float)], &value, sizeof(float));
+  }
+  const std::string bytes = header + std::string(4, '\0') + pixels; // no extensions
+  WriteBytes(path, compress ? Gzip(bytes) : bytes);
+}
+
 /** A DICOM series of 6 slices of 12 x rows, 2.5 mm apart (one file per slice, each with its own position). */
 void
 WriteDicomSeries(const fs::path & directory, unsigned int rows = 10)
@@ -326,6 +357,16 @@ const MalformedCase cases[] = {
       });
     },
     R"(it is 4D \(16x16x8x2, 2 volumes\); only a single 2D or 3D image is supported)" },
+  { "Nifti2", // ITK's NIfTI library reads NIfTI-1 only: "no ITK image reader recognises this file"
+    [](const fs::path & dir) { return Volumes(dir, "moving.nii", [](const fs::path & p) { WriteNifti2(p, false); }); },
+    R"(it is a NIfTI-2 file, which ITK's NIfTI reader cannot read \(it reads NIfTI-1 only\); save it as NIfTI-1, )"
+    R"(MetaImage or NRRD \(for example with nibabel's Nifti1Image.from_image\))" },
+  { "Nifti2Gz",
+    [](const fs::path & dir) {
+      return Volumes(dir, "moving.nii.gz", [](const fs::path & p) { WriteNifti2(p, true); });
+    },
+    R"(it is a NIfTI-2 file, which ITK's NIfTI reader cannot read \(it reads NIfTI-1 only\); save it as NIfTI-1, )"
+    R"(MetaImage or NRRD \(for example with nibabel's Nifti1Image.from_image\))" },
   { "TruncatedPng", // ITK's reader said only "Error while reading file"
     [](const fs::path & dir) { return Pictures(dir, ".png", [](const fs::path & p) { Cut(p, 0.6); }); },
     R"(the file is truncated: its data end at byte [0-9]+, at row [0-9]+ of its 32 rows)" },

@@ -277,11 +277,21 @@ CheckNrrdHeader(const std::string & path)
   }
 }
 
-/** The binary header of a NIfTI-1 (.nii, .nii.gz, .hdr): the NIfTI library replaces a non-finite pixdim by 1. */
+/** The binary header of a NIfTI-1 (.nii, .nii.gz, .hdr): the NIfTI library replaces a non-finite pixdim by 1. A NIfTI-2
+ * header is refused. */
 void
 CheckNiftiHeader(const std::string & path)
 {
   const std::string header = FileStart(path, 348);
+  // NIfTI-2 (a 540-byte header with the magic "n+2" or "ni2" at byte 4): ITK's NIfTI reader reads only NIfTI-1 (its
+  // NIfTI library has no NIfTI-2 code) and would say only that no reader recognises the file.
+  if (header.size() >= 8 &&
+      (header.compare(4, 4, std::string("n+2\0", 4)) == 0 || header.compare(4, 4, std::string("ni2\0", 4)) == 0))
+  {
+    throw InputError("cannot read image '" + path +
+                     "': it is a NIfTI-2 file, which ITK's NIfTI reader cannot read (it reads NIfTI-1 only); save it "
+                     "as NIfTI-1, MetaImage or NRRD (for example with nibabel's Nifti1Image.from_image)");
+  }
   if (header.size() < 348)
   {
     return; // not a NIfTI-1 header; ITK's reader says what is wrong
@@ -302,7 +312,7 @@ CheckNiftiHeader(const std::string & path)
     swap = true;
     if (read32(0, true) != 348)
     {
-      return; // NIfTI-2 or not NIfTI
+      return; // not NIfTI
     }
   }
   const int dimensions = read16(40, swap);
