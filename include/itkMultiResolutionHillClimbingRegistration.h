@@ -34,7 +34,8 @@ namespace itk
  * resolutions, and a multi-resolution hill climber, built on ImageRegistrationMethodv4.
  *
  * Update() runs, in order:
- * -# Pre-processing of both images (float copies; the inputs are not modified):
+ * -# Pre-processing of both images, as float images (a float input is read in place, not copied; the inputs are not
+ *    modified):
  *    - optional resolution matching (only when both FixedImageFWHM and MovingImageFWHM are positive): along every
  *      image axis d the effective resolution of an image is \f$e_d = \max(\mathrm{FWHM}, s_d)\f$ (a voxel cannot
  *      resolve less than its size), the target is the broader of the two, \f$t_d = \max(e^F_d, e^M_d)\f$, and each

@@ -35,6 +35,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <type_traits>
 
 namespace itk
 {
@@ -59,6 +60,26 @@ GeometricCentre(const TImage * image)
   typename TImage::PointType centre;
   image->TransformContinuousIndexToPhysicalPoint(index, centre);
   return centre;
+}
+
+/** The image as float pixels: a float image itself (no copy: the pre-processing only reads it), any other one cast. */
+template <typename TInternalImage, typename TImage>
+typename TInternalImage::Pointer
+ToInternalImage(const TImage * image)
+{
+  if constexpr (std::is_same<TImage, TInternalImage>::value)
+  {
+    return const_cast<TInternalImage *>(image);
+  }
+  else
+  {
+    auto cast = CastImageFilter<TImage, TInternalImage>::New();
+    cast->SetInput(image);
+    cast->Update();
+    typename TInternalImage::Pointer output = cast->GetOutput();
+    output->DisconnectPipeline();
+    return output;
+  }
 }
 } // namespace MultiResolutionHillClimbingRegistrationDetail
 
@@ -435,21 +456,16 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Update()
   m_NumberOfMetricEvaluations = 0;
   m_NumberOfReusedMetricValues = 0;
 
-  // 1. Pre-processing.
-  auto castFixed = CastImageFilter<FixedImageType, InternalImageType>::New();
-  castFixed->SetInput(m_FixedImage);
-  castFixed->Update();
-  auto castMoving = CastImageFilter<MovingImageType, InternalImageType>::New();
-  castMoving->SetInput(m_MovingImage);
-  castMoving->Update();
+  // 1. Pre-processing, of float images (an input that is one already is used as it is, not copied).
+  using namespace MultiResolutionHillClimbingRegistrationDetail;
+  const InternalImagePointer fixed = ToInternalImage<InternalImageType>(m_FixedImage.GetPointer());
+  const InternalImagePointer moving = ToInternalImage<InternalImageType>(m_MovingImage.GetPointer());
   // Smoothing would spread a NaN over its whole neighbourhood, so check the inputs before pre-processing, where
   // the voxel can still be named.
-  VerifyFiniteIntensities(castFixed->GetOutput(), "fixed");
-  VerifyFiniteIntensities(castMoving->GetOutput(), "moving");
-  m_PreprocessedFixedImage = this->Preprocess(
-    castFixed->GetOutput(), m_FixedImageFWHM, castMoving->GetOutput()->GetSpacing(), m_MovingImageFWHM);
-  m_PreprocessedMovingImage = this->Preprocess(
-    castMoving->GetOutput(), m_MovingImageFWHM, castFixed->GetOutput()->GetSpacing(), m_FixedImageFWHM);
+  VerifyFiniteIntensities(fixed, "fixed");
+  VerifyFiniteIntensities(moving, "moving");
+  m_PreprocessedFixedImage = this->Preprocess(fixed, m_FixedImageFWHM, moving->GetSpacing(), m_MovingImageFWHM);
+  m_PreprocessedMovingImage = this->Preprocess(moving, m_MovingImageFWHM, fixed->GetSpacing(), m_FixedImageFWHM);
 
   // 2. Starting estimate.
   this->InitializeTransform();

@@ -42,6 +42,10 @@ namespace itk
  * normalised kernel: the mean intensity is preserved). The voxel size must be positive and finite, otherwise the
  * filter throws an itk::ExceptionObject.
  *
+ * Memory: the output is computed in slabs along its slowest axis (ComputeNumberOfStreamDivisions()), each from the
+ * part of the blurred input it needs, so that beyond its input and output the filter holds about 16 MiB per blur pass
+ * rather than whole blurred copies of the input; the output is the same as in one piece.
+ *
  * \par References
  * H. T. Amaral-Silva et al., "Validation of Tsallis Entropy In Inter-Modality Neuroimage Registration",
  * section "Registration algorithm": images are "resampled to a common cubic sampling resolution using tri-linear
@@ -73,6 +77,7 @@ public:
   using SizeType = typename OutputImageType::SizeType;
   using PointType = typename OutputImageType::PointType;
   using SigmaArrayType = FixedArray<double, ImageDimension>;
+  using InputPixelType = typename InputImageType::PixelType;
 
   /** Edge length of the output's cubic voxels, in physical units (mm). Default 1. */
   itkSetMacro(VoxelSize, double);
@@ -89,6 +94,12 @@ public:
   /** Per-axis standard deviation (mm) of the blur applied before resampling an image of this spacing. */
   static SigmaArrayType
   ComputeBlurSigmas(const SpacingType & inputSpacing, double voxelSize);
+
+  /** The number of slabs along the output's slowest axis that GenerateData() computes one after the other: about one
+   * per 16 MiB of input, at most one per output slice. The output does not depend on it; the memory does (the
+   * blurred input is held one slab at a time). */
+  static unsigned int
+  ComputeNumberOfStreamDivisions(const InputImageType * input, const OutputImageType * output);
 
 protected:
   ResampleToCubicVoxelsImageFilter() = default;

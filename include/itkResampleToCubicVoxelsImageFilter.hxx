@@ -24,7 +24,9 @@
 #include "itkIdentityTransform.h"
 #include "itkLinearInterpolateImageFunction.h"
 #include "itkResampleImageFilter.h"
+#include "itkStreamingImageFilter.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace itk
@@ -162,9 +164,30 @@ ResampleToCubicVoxelsImageFilter<TInputImage, TOutputImage>::GenerateData()
   resample->SetOutputParametersFromImage(output);
   resample->SetDefaultPixelValue(0);
   resample->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
-  resample->GraftOutput(output);
-  resample->Update();
-  this->GraftOutput(resample->GetOutput());
+
+  // The output is computed in slabs along its slowest axis, each from the slab of the blurred input it needs (the
+  // resampler and the blur request only that, padded by their kernels), so the blurred input and the blur's
+  // intermediate images are never held whole: for a 512x512x300 float CT that saves two 300 MiB images. Every output
+  // voxel is computed exactly as in one piece (the same kernel and interpolation weights on the same input voxels).
+  auto stream = StreamingImageFilter<OutputImageType, OutputImageType>::New();
+  stream->SetInput(resample->GetOutput());
+  stream->SetNumberOfStreamDivisions(ComputeNumberOfStreamDivisions(input, output));
+  stream->Update();
+  this->GraftOutput(stream->GetOutput());
+}
+
+template <typename TInputImage, typename TOutputImage>
+unsigned int
+ResampleToCubicVoxelsImageFilter<TInputImage, TOutputImage>::ComputeNumberOfStreamDivisions(
+  const InputImageType * input, const OutputImageType * output)
+{
+  // About 16 MiB of blurred input per slab; at most one slab per output slice.
+  constexpr double bytesPerSlab = 16.0 * 1024.0 * 1024.0;
+  const double     bytes = static_cast<double>(input->GetLargestPossibleRegion().GetNumberOfPixels()) *
+                       input->GetNumberOfComponentsPerPixel() *
+                       sizeof(typename NumericTraits<InputPixelType>::ValueType);
+  const auto slices = output->GetLargestPossibleRegion().GetSize(ImageDimension - 1);
+  return static_cast<unsigned int>(std::max<double>(1.0, std::min<double>(slices, std::ceil(bytes / bytesPerSlab))));
 }
 
 template <typename TInputImage, typename TOutputImage>

@@ -19,9 +19,13 @@
 #include "itkGaussianResolutionMatchingImageFilter.h"
 #include "itkResampleToCubicVoxelsImageFilter.h"
 
+#include "itkDiscreteGaussianImageFilter.h"
 #include "itkEuler3DTransform.h"
+#include "itkIdentityTransform.h"
 #include "itkImageRegionConstIteratorWithIndex.h"
 #include "itkImageRegionIteratorWithIndex.h"
+#include "itkLinearInterpolateImageFunction.h"
+#include "itkResampleImageFilter.h"
 
 #include <gtest/gtest.h>
 
@@ -228,6 +232,61 @@ TEST(ResampleToCubicVoxels, UpsamplingIsExactOnLinearRamps)
     ++checked;
   }
   EXPECT_EQ(checked, 28u * 30u);
+}
+
+TEST(ResampleToCubicVoxels, SlabsGiveTheOutputOfOnePiece)
+{
+  // 40 MiB of float input: computed in several slabs (the blurred input is never held whole), which must give,
+  // bit for bit, what the blur and the resampler give in one piece.
+  Image3D::SizeType    size{ { 256, 256, 160 } };
+  Image3D::SpacingType spacing;
+  spacing[0] = 0.5;
+  spacing[1] = 0.5;
+  spacing[2] = 0.8;
+  auto input = MakeImage<Image3D>(size, spacing, 0.0f);
+  input->SetDirection(ObliqueDirection());
+  unsigned int state = 12345u;
+  for (itk::ImageRegionIterator<Image3D> it(input, input->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+  {
+    state = state * 1664525u + 1013904223u;
+    it.Set(static_cast<float>(state >> 8) / 65536.0f);
+  }
+  using Filter = itk::ResampleToCubicVoxelsImageFilter<Image3D>;
+  auto filter = Filter::New();
+  filter->SetInput(input);
+  filter->SetVoxelSize(1.5);
+  filter->Update();
+  const Image3D * output = filter->GetOutput();
+  EXPECT_GT(Filter::ComputeNumberOfStreamDivisions(input, output), 1u);
+
+  const auto sigmas = Filter::ComputeBlurSigmas(spacing, 1.5);
+  auto       blur = itk::DiscreteGaussianImageFilter<Image3D, Image3D>::New();
+  itk::DiscreteGaussianImageFilter<Image3D, Image3D>::ArrayType variance;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    variance[d] = sigmas[d] * sigmas[d];
+  }
+  blur->SetInput(input);
+  blur->SetVariance(variance);
+  blur->SetUseImageSpacing(true);
+  blur->SetMaximumKernelWidth(filter->GetMaximumKernelWidth());
+  blur->SetMaximumError(filter->GetMaximumError());
+  auto resample = itk::ResampleImageFilter<Image3D, Image3D, double, double>::New();
+  resample->SetInput(blur->GetOutput());
+  resample->SetInterpolator(itk::LinearInterpolateImageFunction<Image3D, double>::New());
+  resample->SetTransform(itk::IdentityTransform<double, 3>::New());
+  resample->SetOutputParametersFromImage(output);
+  resample->SetDefaultPixelValue(0);
+  resample->Update();
+  const Image3D * reference = resample->GetOutput();
+  ASSERT_EQ(reference->GetLargestPossibleRegion(), output->GetLargestPossibleRegion());
+  std::size_t differ = 0;
+  for (itk::ImageRegionConstIteratorWithIndex<Image3D> it(output, output->GetLargestPossibleRegion()); !it.IsAtEnd();
+       ++it)
+  {
+    differ += it.Get() != reference->GetPixel(it.GetIndex());
+  }
+  EXPECT_EQ(differ, 0u);
 }
 
 TEST(ResampleToCubicVoxels, RejectsBadVoxelSize)
