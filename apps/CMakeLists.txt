@@ -32,6 +32,7 @@ add_library(TsallisTool STATIC
   tsallis/tsallisErrors.cxx
   tsallis/tsallisFiles.cxx
   tsallis/tsallisImageIO.cxx
+  tsallis/tsallisPictureChecks.cxx
   tsallis/tsallisJson.cxx
   tsallis/tsallisPhantom.cxx
   tsallis/tsallisRire.cxx
@@ -46,12 +47,17 @@ add_library(TsallisTool STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/tsallisPaperData.cxx
   )
 target_include_directories(TsallisTool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tsallis)
-# GDCM itself (tsallisImageIO.cxx reads each DICOM slice once with GDCM's warnings on, which ITK turns off).
+# GDCM itself (tsallisImageIO.cxx scans a series' slice headers with gdcm::Scanner, and names a truncated slice by
+# reading it with GDCM's warnings on, which ITK turns off).
 target_include_directories(TsallisTool PRIVATE ${ITKGDCM_INCLUDE_DIRS})
 if(TARGET gdcmDSED) # a system GDCM; ITK's own GDCM links its gdcm::Reader with its ITK libraries
-  target_link_libraries(TsallisTool PRIVATE gdcmDSED)
+  target_link_libraries(TsallisTool PRIVATE gdcmDSED gdcmMSFF)
 endif()
 target_link_libraries(TsallisTool PUBLIC TsallisRegistration ${ITK_LIBRARIES})
+# libpng and libjpeg themselves (tsallisPictureChecks.cxx decodes PNG and JPEG files before ITK reads them): the
+# libraries ITK's PNG and JPEG readers use.
+target_include_directories(TsallisTool PRIVATE ${ITKPNG_INCLUDE_DIRS} ${ITKJPEG_INCLUDE_DIRS})
+target_link_libraries(TsallisTool PRIVATE ${ITKPNG_LIBRARIES} ${ITKJPEG_LIBRARIES})
 
 # Figures: the only translation unit that includes VTK.
 add_library(TsallisFigures STATIC tsallis/tsallisFigures.cxx)

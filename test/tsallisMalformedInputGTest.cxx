@@ -15,11 +15,12 @@
  *  limitations under the License.
  *
  *=========================================================================*/
-// Malformed binary inputs, end to end: each case writes a valid image with ITK (NIfTI, PNG, a DICOM series), spoils
-// it (truncated, a header that lies about the data, a NaN spacing, a second volume, a truncated slice), runs the
-// built tsallis binary on it and checks the tool's contract: exit code 2, one line on stderr that names the file
-// and the problem (ITK's, NIfTI's and GDCM's own warnings folded into it, not printed above it), no output
-// written, every input unchanged. The text formats' cases are CLI tests (test/CheckToolCommand.cmake).
+// Malformed binary inputs, end to end: each case writes a valid image with ITK (NIfTI, PNG, JPEG, TIFF, BMP, a DICOM
+// series), spoils it (truncated, a header that lies about the data or is garbage, a NaN spacing, a second volume, a
+// truncated slice), runs the built tsallis binary on it and checks the tool's contract: exit code 2, one line on
+// stderr that names the file and the problem (ITK's, NIfTI's, GDCM's, libpng's, libjpeg's and libtiff's own
+// warnings folded into it, not printed above it), no output written, every input unchanged. The text formats' cases
+// and the empty files of every format are CLI tests (test/CheckToolCommand.cmake).
 #include "itkGDCMImageIO.h"
 #include "itkImageFileWriter.h"
 #include "itkImageRegionIteratorWithIndex.h"
@@ -103,6 +104,39 @@ WriteBytes(const fs::path & path, const std::string & bytes)
   out << bytes;
 }
 
+/** Overwrite bytes of a file from offset on. */
+void
+Overwrite(const fs::path & path, std::size_t offset, const std::string & bytes)
+{
+  std::string contents = ReadBytes(path);
+  contents.replace(offset, bytes.size(), bytes);
+  WriteBytes(path, contents);
+}
+
+/** Set the value of a one-value LONG entry of the first directory of a little-endian TIFF file (ITK writes those). */
+void
+SetTiffLong(const fs::path & path, std::uint16_t tag, std::uint32_t value)
+{
+  std::string   bytes = ReadBytes(path);
+  std::uint32_t directory = 0;
+  std::uint16_t entries = 0;
+  std::memcpy(&directory, &bytes[4], 4);
+  std::memcpy(&entries, &bytes[directory], 2);
+  for (std::uint16_t e = 0; e < entries; ++e)
+  {
+    const std::size_t at = directory + 2 + 12 * e;
+    std::uint16_t     entryTag = 0;
+    std::memcpy(&entryTag, &bytes[at], 2);
+    if (entryTag == tag)
+    {
+      std::memcpy(&bytes[at + 8], &value, 4);
+      WriteBytes(path, bytes);
+      return;
+    }
+  }
+  FAIL() << "no TIFF tag " << tag << " in " << path;
+}
+
 /** Keep the first fraction of a file. */
 void
 Cut(const fs::path & path, double fraction)
@@ -136,13 +170,44 @@ WriteVolume(const fs::path & path, bool compress = false)
   Write(Pattern<Volume>({ { 16, 16, 8 } }).GetPointer(), path, compress);
 }
 
-/** A DICOM series of 6 slices of 12x10 (one file per slice, each with its own position). */
+/** A NIfTI-2 volume of 16x16x8 floats (a 540-byte header with 64-bit dimensions, then the pixels at byte 544), as
+ * nibabel or the NIfTI-2 C library write it. */
 void
-WriteDicomSeries(const fs::path & directory)
+WriteNifti2(const fs::path & path, bool compress)
+{
+  std::string header(540, '\0');
+  const auto  put = [&header](std::size_t offset, const auto & value) {
+    std::memcpy(&header[offset], &value, sizeof(value));
+  };
+  put(0, std::int32_t{ 540 });                // sizeof_hdr
+  header.replace(4, 8, "n+2\0\r\n\032\n", 8); // magic
+  put(12, std::int16_t{ 16 });                // datatype: float32
+  put(14, std::int16_t{ 32 });                // bitpix
+  const std::int64_t dim[8] = { 3, 16, 16, 8, 1, 1, 1, 1 };
+  const double       pixdim[8] = { 1, 1, 1, 2, 1, 1, 1, 1 };
+  put(16, dim);
+  put(104, pixdim);
+  put(168, std::int64_t{ 544 }); // vox_offset
+  put(176, 1.0);                 // scl_slope
+  put(344, std::int32_t{ 1 });   // qform_code: scanner
+  put(500, std::int32_t{ 2 });   // xyzt_units: mm
+  std::string pixels(16 * 16 * 8 * sizeof(float), '\0');
+  for (std::size_t i = 0; i < 16 * 16 * 8; ++i)
+  {
+    const float value = static_cast<float>(i % 17);
+    std::memcpy(&pixels[i * sizeof(float)], &value, sizeof(float));
+  }
+  const std::string bytes = header + std::string(4, '\0') + pixels; // no extensions
+  WriteBytes(path, compress ? Gzip(bytes) : bytes);
+}
+
+/** A DICOM series of 6 slices of 12 x rows, 2.5 mm apart (one file per slice, each with its own position). */
+void
+WriteDicomSeries(const fs::path & directory, unsigned int rows = 10)
 {
   using SliceVolume = itk::Image<short, 3>;
   using Slice = itk::Image<short, 2>;
-  const SliceVolume::SizeType size = { { 12, 10, 6 } };
+  const SliceVolume::SizeType size = { { 12, rows, 6 } };
   auto                        volume = Pattern<SliceVolume>(size);
   const double                spacing[3] = { 0.75, 0.75, 2.5 };
   volume->SetSpacing(spacing);
@@ -209,6 +274,19 @@ std::ostream &
 operator<<(std::ostream & os, const MalformedCase & c)
 {
   return os << c.name;
+}
+
+/** A valid fixed picture and a spoilt moving picture of one format (the extension). */
+std::pair<fs::path, fs::path>
+Pictures(const fs::path & dir, const std::string & extension, const std::function<void(const fs::path &)> & spoil)
+{
+  using Picture = itk::Image<unsigned char, 2>;
+  const fs::path fixed = dir / ("fixed" + extension);
+  const fs::path moving = dir / ("moving" + extension);
+  Write(Pattern<Picture>({ { 32, 32 } }).GetPointer(), fixed);
+  Write(Pattern<Picture>({ { 32, 32 } }).GetPointer(), moving);
+  spoil(moving);
+  return { fixed, moving };
 }
 
 std::pair<fs::path, fs::path>
@@ -279,15 +357,72 @@ const MalformedCase cases[] = {
       });
     },
     R"(it is 4D \(16x16x8x2, 2 volumes\); only a single 2D or 3D image is supported)" },
-  { "TruncatedPng",
+  { "Nifti2", // ITK's NIfTI library reads NIfTI-1 only: "no ITK image reader recognises this file"
+    [](const fs::path & dir) { return Volumes(dir, "moving.nii", [](const fs::path & p) { WriteNifti2(p, false); }); },
+    R"(it is a NIfTI-2 file, which ITK's NIfTI reader cannot read \(it reads NIfTI-1 only\); save it as NIfTI-1, )"
+    R"(MetaImage or NRRD \(for example with nibabel's Nifti1Image.from_image\))" },
+  { "Nifti2Gz",
     [](const fs::path & dir) {
-      using Picture = itk::Image<unsigned char, 2>;
-      Write(Pattern<Picture>({ { 32, 32 } }).GetPointer(), dir / "fixed.png");
-      Write(Pattern<Picture>({ { 32, 32 } }).GetPointer(), dir / "moving.png");
-      Cut(dir / "moving.png", 0.6);
-      return std::make_pair(dir / "fixed.png", dir / "moving.png");
+      return Volumes(dir, "moving.nii.gz", [](const fs::path & p) { WriteNifti2(p, true); });
     },
-    R"(it is truncated or corrupt \(.+\))" },
+    R"(it is a NIfTI-2 file, which ITK's NIfTI reader cannot read \(it reads NIfTI-1 only\); save it as NIfTI-1, )"
+    R"(MetaImage or NRRD \(for example with nibabel's Nifti1Image.from_image\))" },
+  { "TruncatedPng", // ITK's reader said only "Error while reading file"
+    [](const fs::path & dir) { return Pictures(dir, ".png", [](const fs::path & p) { Cut(p, 0.6); }); },
+    R"(the file is truncated: its data end at byte [0-9]+, at row [0-9]+ of its 32 rows)" },
+  { "PngCutInsideItsHeader", // libpng aborted the process: ITK sets no error handler while it reads the header
+    [](const fs::path & dir) { return Pictures(dir, ".png", [](const fs::path & p) { fs::resize_file(p, 26); }); },
+    R"(the file is truncated: its data end at byte 26, inside its PNG header)" },
+  { "PngWithAGarbageHeader", // the IHDR chunk after the signature overwritten: libpng aborted the process
+    [](const fs::path & dir) {
+      return Pictures(dir, ".png", [](const fs::path & p) { Overwrite(p, 8, std::string(32, 'X')); });
+    },
+    R"(the file is truncated or its PNG header corrupt: its data end at byte [0-9]+, inside its PNG header )"
+    R"(\(libpng: XXXX: chunk data is too large\))" },
+  { "PngWithACorruptHeader", // the image size in IHDR overwritten
+    [](const fs::path & dir) {
+      return Pictures(dir, ".png", [](const fs::path & p) { Overwrite(p, 16, std::string(8, 'X')); });
+    },
+    R"(it is not a valid PNG file \(libpng: IHDR: CRC error\))" },
+  { "TruncatedJpeg", // libjpeg only warned, ITK filled the missing rows and registered them
+    [](const fs::path & dir) { return Pictures(dir, ".jpg", [](const fs::path & p) { Cut(p, 0.6); }); },
+    R"(the file is truncated: its JPEG data end at byte [0-9]+, before the image is complete )"
+    R"(\(libjpeg: Premature end of JPEG file\))" },
+  { "JpegWithAGarbageHeader", // the segments after the start-of-image marker overwritten: ITK's reader crashed
+    [](const fs::path & dir) {
+      return Pictures(dir, ".jpg", [](const fs::path & p) { Overwrite(p, 8, std::string(32, 'X')); });
+    },
+    R"(it is not a valid JPEG file \(libjpeg: Quantization table 0x00 was not defined; Corrupt JPEG data: [0-9]+ )"
+    R"(extraneous bytes before marker 0x[0-9a-f]+\))" },
+  { "JpegThatIsNotAJpeg",
+    [](const fs::path & dir) {
+      return Pictures(dir, ".jpg", [](const fs::path & p) { WriteBytes(p, std::string(1000, 'X')); });
+    },
+    R"(it is not a JPEG file \(it does not start with the JPEG start-of-image marker\))" },
+  { "TruncatedTiff", // ITK writes the directory after the pixels: a cut file was "not recognised"
+    [](const fs::path & dir) { return Pictures(dir, ".tif", [](const fs::path & p) { Cut(p, 0.6); }); },
+    R"(the file is truncated or its TIFF header corrupt: its first image directory starts at byte [0-9]+, )"
+    R"(after the end of the file \([0-9]+ bytes\))" },
+  { "TiffWhoseStripEndsAfterTheFile", // libtiff printed warnings above ITK's "Problem reading the row: 0"
+    [](const fs::path & dir) {
+      return Pictures(dir, ".tif", [](const fs::path & p) { SetTiffLong(p, 273, 3000); }); // StripOffsets
+    },
+    R"(the file is truncated: strip 0 of its first image directory \(1024 bytes at byte 3000\) ends after the )"
+    R"(end of the file \([0-9]+ bytes\))" },
+  { "TiffWithAGarbageHeader", // the directory offset overwritten
+    [](const fs::path & dir) { return Pictures(dir, ".tif", [](const fs::path & p) { Overwrite(p, 4, "XXXX"); }); },
+    R"(the file is truncated or its TIFF header corrupt: its first image directory starts at byte 1482184792, )"
+    R"(after the end of the file \([0-9]+ bytes\))" },
+  { "TruncatedBmp", // ITK's reader read past the end of the file
+    [](const fs::path & dir) { return Pictures(dir, ".bmp", [](const fs::path & p) { Cut(p, 0.6); }); },
+    R"(the file is truncated: it has [0-9]+ bytes, but its BMP header gives pixel data up to byte 2102 )"
+    R"(\(32 x 32 pixels, 8 bits\))" },
+  { "BmpWithAGarbageHeader",
+    [](const fs::path & dir) {
+      return Pictures(dir, ".bmp", [](const fs::path & p) { Overwrite(p, 2, std::string(32, 'X')); });
+    },
+    R"(it is not a valid BMP file \(its header gives an information header of 1482184792 bytes; 12, 40, 108 or )"
+    R"(124 expected\))" },
   { "DicomSeriesWithATruncatedSlice", // GDCM reads it, fills the rest and only warns
     [](const fs::path & dir) {
       WriteVolume(dir / "fixed.nii");
@@ -296,6 +431,25 @@ const MalformedCase cases[] = {
       return std::make_pair(dir / "fixed.nii", dir / "series");
     },
     R"(its slice '[^']*slice3.dcm' is truncated or corrupt \(its pixel data stop before the end its header gives\))" },
+  { "DicomSeriesWithAMissingSlice", // ITK's series reader only warns, and stacks the slices 3.125 mm apart
+    [](const fs::path & dir) {
+      WriteVolume(dir / "fixed.nii");
+      WriteDicomSeries(dir / "series");
+      fs::remove(dir / "series" / "slice3.dcm");
+      return std::make_pair(dir / "fixed.nii", dir / "series");
+    },
+    R"(its 5 slices are not evenly spaced: '[^']*slice2.dcm' and '[^']*slice4.dcm' are 5 mm apart, the other )"
+    R"(neighbouring slices 2.5 mm \(a slice missing between them\?\))" },
+  { "DicomSeriesWithSlicesOfDifferentSizes", // GDCMSeriesFileNames splits the series; the tool read its first part
+    [](const fs::path & dir) {
+      WriteVolume(dir / "fixed.nii");
+      WriteDicomSeries(dir / "series");
+      WriteDicomSeries(dir / "taller", 11);
+      fs::copy_file(dir / "taller" / "slice3.dcm", dir / "series" / "slice3.dcm", fs::copy_options::overwrite_existing);
+      fs::remove_all(dir / "taller");
+      return std::make_pair(dir / "fixed.nii", dir / "series");
+    },
+    R"(its slices differ in size: '[^']*slice3.dcm' is 12x11 pixels, the other 5 \(like '[^']*slice0.dcm'\) 12x10)" },
 };
 
 class TsallisToolMalformedInput : public testing::TestWithParam<MalformedCase>
@@ -325,7 +479,7 @@ TEST_P(TsallisToolMalformedInput, RefusedWithOneLineAndNothingWritten)
   const std::string line = stderrText.substr(0, stderrText.find('\n'));
   const std::string expected = "tsallis register: cannot read image '" + moving.string() + "': " + c.problem;
   EXPECT_TRUE(std::regex_match(line, std::regex(expected))) << line << "\n  expected: " << expected;
-  EXPECT_EQ(line.find("0x"), std::string::npos) << line; // no ITK object address
+  EXPECT_FALSE(std::regex_search(line, std::regex("0x[0-9a-fA-F]{8,}"))) << line; // no ITK object address
 
   EXPECT_FALSE(fs::exists(output));
   EXPECT_EQ(Snapshot(dir), before) << "an input was changed, or a file was written";
