@@ -511,6 +511,24 @@ TEST(TsallisClinical, ResumesWithoutRedoingFinishedRows)
   fs::remove_all(dir);
 }
 
+namespace
+{
+// Runs the study with overlays on; during receives ITK's global thread count each time a pair's overlay is drawn
+// (inside the pair's job).
+std::vector<tsallis::ClinicalRow>
+RunRecordingOverlayThreads(const std::vector<tsallis::ClinicalPair> & pairs, tsallis::ClinicalSettings settings,
+                           std::vector<itk::ThreadIdType> & during)
+{
+  std::mutex mutex;
+  settings.overlays = true;
+  settings.drawOverlay = [&](const tsallis::PanelFigure &, const std::string &) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    during.push_back(itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads());
+  };
+  return tsallis::RunClinicalStudy(pairs, settings);
+}
+} // namespace
+
 // Parallel pairs share the threads --threads set (ITK's global default) and leave it as it was: the study used
 // to set the global count from the number of cores and never restore it.
 TEST(TsallisClinical, ParallelPairsShareTheThreadsAndRestoreThem)
@@ -523,15 +541,9 @@ TEST(TsallisClinical, ParallelPairsShareTheThreadsAndRestoreThem)
   itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(4);
   auto settings = FastSettings(dir / "out", { "nmi" });
   settings.jobs = 2;
-  settings.overlays = true;
   std::vector<itk::ThreadIdType> during;
-  std::mutex                     mutex;
-  settings.drawOverlay = [&](const tsallis::PanelFigure &, const std::string &) {
-    const std::lock_guard<std::mutex> lock(mutex);
-    during.push_back(itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads());
-  };
-  const auto rows = tsallis::RunClinicalStudy(pairs, settings);
-  const auto after = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  const auto                     rows = RunRecordingOverlayThreads(pairs, settings, during);
+  const auto                     after = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
   itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(before);
   ASSERT_EQ(rows.size(), 2u);
   ASSERT_FALSE(during.empty());
@@ -557,14 +569,8 @@ TEST(TsallisClinical, TheThreadsSettingIsSharedOutAndTheGlobalCountRestored)
     auto settings = FastSettings(dir / ("out" + std::to_string(jobs)), { "nmi" });
     settings.jobs = jobs;
     settings.threads = 2;
-    settings.overlays = true;
     std::vector<itk::ThreadIdType> during;
-    std::mutex                     mutex;
-    settings.drawOverlay = [&](const tsallis::PanelFigure &, const std::string &) {
-      const std::lock_guard<std::mutex> lock(mutex);
-      during.push_back(itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads());
-    };
-    const auto rows = tsallis::RunClinicalStudy(pairs, settings);
+    const auto                     rows = RunRecordingOverlayThreads(pairs, settings, during);
     ASSERT_EQ(rows.size(), 2u);
     EXPECT_EQ(during, std::vector<itk::ThreadIdType>(2, jobs == 1 ? 2u : 1u)) << jobs << " jobs";
     EXPECT_EQ(itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads(), 5u);

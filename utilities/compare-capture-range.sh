@@ -55,36 +55,11 @@ for method in $methods; do
   esac
 done
 
-cat > "$work/rigid-nmi-from-start.txt" << 'EOF'
-(FixedInternalImagePixelType "float")
-(MovingInternalImagePixelType "float")
-(FixedImageDimension 3)
-(MovingImageDimension 3)
-(UseDirectionCosines "true")
-(Registration "MultiResolutionRegistration")
-(FixedImagePyramid "FixedSmoothingImagePyramid")
-(MovingImagePyramid "MovingSmoothingImagePyramid")
-(NumberOfResolutions 4)
-(Transform "EulerTransform")
-(AutomaticScalesEstimation "true")
-(AutomaticTransformInitialization "false")
-(HowToCombineTransforms "Compose")
-(Metric "NormalizedMutualInformation")
-(NumberOfHistogramBins 64)
-(Optimizer "AdaptiveStochasticGradientDescent")
-(MaximumNumberOfIterations 500)
-(ImageSampler "RandomCoordinate")
-(NumberOfSpatialSamples 4096)
-(NewSamplesEveryIteration "true")
-(CheckNumberOfSamples "true")
-(Interpolator "BSplineInterpolator")
-(BSplineInterpolationOrder 1)
-(Resampler "DefaultResampler")
-(ResampleInterpolator "FinalBSplineInterpolator")
-(FinalBSplineInterpolationOrder 1)
-(DefaultPixelValue 0)
-(WriteResultImage "false")
-EOF
+# compare-peers.sh's elastix parameters, with the start given by -t0 instead of the centres aligned.
+sed -e 's/^(AutomaticTransformInitialization "true")$/(AutomaticTransformInitialization "false")/' \
+  -e '/^(AutomaticTransformInitializationMethod /d' "$(dirname "$0")/elastix-rigid-nmi.txt" \
+  > "$work/rigid-nmi-from-start.txt"
+grep -q '^(AutomaticTransformInitialization "false")$' "$work/rigid-nmi-from-start.txt"
 
 tfm_field() { # file field: the numbers after "field:" in an ITK .tfm file
   sed -n "s/^$2: //p" "$1"

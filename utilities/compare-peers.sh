@@ -80,38 +80,8 @@ timed() { # log command...: run it, stdout and stderr to log; sets wall and cpu 
   cpu=$(awk -v u="${times[1]}" -v s="${times[2]}" 'BEGIN { printf "%.1f", u + s }')
 }
 
-cat > "$work/rigid-nmi.txt" << 'EOF'
-(FixedInternalImagePixelType "float")
-(MovingInternalImagePixelType "float")
-(FixedImageDimension 3)
-(MovingImageDimension 3)
-(UseDirectionCosines "true")
-(Registration "MultiResolutionRegistration")
-(FixedImagePyramid "FixedSmoothingImagePyramid")
-(MovingImagePyramid "MovingSmoothingImagePyramid")
-(NumberOfResolutions 4)
-(Transform "EulerTransform")
-(AutomaticScalesEstimation "true")
-(AutomaticTransformInitialization "true")
-(AutomaticTransformInitializationMethod "GeometricalCenter")
-(HowToCombineTransforms "Compose")
-(Metric "NormalizedMutualInformation")
-(NumberOfHistogramBins 64)
-(Optimizer "AdaptiveStochasticGradientDescent")
-(MaximumNumberOfIterations 500)
-(ImageSampler "RandomCoordinate")
-(NumberOfSpatialSamples 4096)
-(NewSamplesEveryIteration "true")
-(CheckNumberOfSamples "true")
-(Interpolator "BSplineInterpolator")
-(BSplineInterpolationOrder 1)
-(Resampler "DefaultResampler")
-(ResampleInterpolator "FinalBSplineInterpolator")
-(FinalBSplineInterpolationOrder 1)
-(DefaultPixelValue 0)
-(WriteResultImage "false")
-(ResultImageFormat "nii.gz")
-EOF
+# elastix's parameters (kept in one file for this script and compare-capture-range.sh), copied next to the results.
+cp "$(dirname "$0")/elastix-rigid-nmi.txt" "$work/rigid-nmi.txt"
 
 run_elastix() { # out fixed moving
   local out=$1 p c zyx
