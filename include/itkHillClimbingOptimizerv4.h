@@ -65,6 +65,21 @@ namespace itk
  * - when the metric throws (COSTFUNCTION_ERROR; the metric is put back at the best position found and the
  *   exception is re-thrown, as GradientDescentOptimizerv4 does).
  *
+ * \par Parabolic refinement (optional)
+ * With ParabolicRefinementStep \f$r > 0\f$, a stop at the minimum step (STEP_TOO_SMALL) is followed by one
+ * round of \f$2m\f$ further evaluations \f$f_k^{\pm} = f(\mathbf{x} \pm \Delta_k(r)\,\mathbf{e}_k)\f$ and a
+ * move of every parameter at once to the vertex of its parabola through \f$f_k^-, f(\mathbf{x}), f_k^+\f$,
+ * \f[
+ *   x_k \leftarrow x_k - \frac{f_k^+ - f_k^-}{2\,(f_k^+ - 2 f(\mathbf{x}) + f_k^-)}\,\Delta_k(r) ,
+ * \f]
+ * clamped to \f$\pm\Delta_k(r)\f$; a parameter whose parabola is not convex does not move. The value is then
+ * evaluated once more at the new position (\f$2m + 1\f$ evaluations in all). The climb stops where no neighbour
+ * at the last, small step is better, which on a histogram measure can be a ripple of the value (binning,
+ * interpolation) a fraction of a millimetre from the broad peak; the parabola over \f$\pm r\f$ (e.g. a quarter
+ * of the sampling resolution) sees the peak, not the ripple. The move is therefore kept even when its value is
+ * not lower (only a non-finite value puts the climb's end point back), so with this option the final value can be
+ * above the climb's. Off (0) by default, which is the paper's method.
+ *
  * One StartOptimization() thus costs \f$1 + 2m \times\f$ GetCurrentIteration() metric evaluations (the 1 is
  * the value at the starting position), reported by GetNumberOfMetricEvaluations(). When the optimisation ends,
  * the metric's parameters are those of the best position found and GetValue() is its metric value.
@@ -193,6 +208,16 @@ public:
   /** Number of values taken from earlier evaluations since the last StartOptimization() (0 without reuse). */
   itkGetConstMacro(NumberOfReusedMetricValues, SizeValueType);
 
+  /** Half-width of the parabolic refinement after a stop at the minimum step (see above), in the units of the
+   * steps; 0 (default) switches it off. Must be finite and >= 0. */
+  itkSetMacro(ParabolicRefinementStep, InternalComputationValueType);
+  itkGetConstMacro(ParabolicRefinementStep, InternalComputationValueType);
+
+  /** Whether the last StartOptimization() ended with a parabolic refinement, and how far it moved the parameters
+   * (the Euclidean norm of the move in the units of the steps, \f$\sqrt{\sum_k (\delta_k / \Delta_k(1))^2}\f$). */
+  itkGetConstMacro(Refined, bool);
+  itkGetConstMacro(RefinementDistance, InternalComputationValueType);
+
   /** Number of iterations that moved to a better neighbour since the last StartOptimization(). */
   itkGetConstMacro(NumberOfAcceptedMoves, SizeValueType);
 
@@ -235,6 +260,10 @@ protected:
   MeasureType
   EvaluateAt(ParametersType & parameters);
 
+  /** The parabolic refinement of \c position (see the class description); returns the description's sentence. */
+  std::string
+  RefineParabolically(ParametersType & position, const ParametersType & unitIncrement);
+
   InternalComputationValueType m_InitialStepLength;
   InternalComputationValueType m_MinimumStepLength;
   InternalComputationValueType m_StepReductionFactor;
@@ -245,6 +274,10 @@ protected:
   SizeValueType                m_NumberOfAcceptedMoves;
   SizeValueType                m_NumberOfStepReductions;
   SizeValueType                m_NumberOfSearchedParameters;
+
+  InternalComputationValueType m_ParabolicRefinementStep{ 0 };
+  bool                         m_Refined{ false };
+  InternalComputationValueType m_RefinementDistance{ 0 };
 
   bool                                              m_ReuseMetricValues{ false };
   SizeValueType                                     m_NumberOfReusedMetricValues{ 0 };

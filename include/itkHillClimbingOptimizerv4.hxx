@@ -89,6 +89,11 @@ HillClimbingOptimizerv4Template<TInternalComputationValueType>::StartOptimizatio
     itkExceptionMacro("MinimumStepLength (" << this->m_MinimumStepLength << ") must not exceed InitialStepLength ("
                                             << this->m_InitialStepLength << ").");
   }
+  if (!(std::isfinite(this->m_ParabolicRefinementStep) && this->m_ParabolicRefinementStep >= 0))
+  {
+    itkExceptionMacro("ParabolicRefinementStep must be 0 (off) or a positive finite number; it is "
+                      << this->m_ParabolicRefinementStep << ".");
+  }
   if (!(this->m_StepReductionFactor > 0 && this->m_StepReductionFactor < 1))
   {
     itkExceptionMacro("StepReductionFactor must lie strictly between 0 and 1; it is " << this->m_StepReductionFactor
@@ -134,6 +139,8 @@ HillClimbingOptimizerv4Template<TInternalComputationValueType>::StartOptimizatio
   this->m_EvaluatedValues.clear();
   this->m_NumberOfAcceptedMoves = 0;
   this->m_NumberOfStepReductions = 0;
+  this->m_Refined = false;
+  this->m_RefinementDistance = 0;
   this->m_CurrentStepLength = this->m_InitialStepLength;
   this->m_Stop = false;
   this->m_StopCondition = StopConditionType::OTHER_ERROR;
@@ -194,7 +201,7 @@ HillClimbingOptimizerv4Template<TInternalComputationValueType>::ResumeOptimizati
   ParametersType bestNeighbour(position);
   ParametersType neighbour(position);
 
-  const auto checkStopConditions = [this, evaluationsPerIteration]() {
+  const auto checkStopConditions = [this, evaluationsPerIteration, &position, &unitIncrement]() {
     const InternalComputationValueType tolerance = 16 * std::numeric_limits<InternalComputationValueType>::epsilon();
     std::ostringstream                 description;
     if (this->m_CurrentStepLength < this->m_MinimumStepLength * (1 - tolerance))
@@ -203,6 +210,12 @@ HillClimbingOptimizerv4Template<TInternalComputationValueType>::ResumeOptimizati
                   << this->m_MinimumStepLength << " after " << this->m_CurrentIteration << " iterations ("
                   << this->m_NumberOfAcceptedMoves << " moves, " << this->m_NumberOfStepReductions
                   << " step reductions, " << this->m_NumberOfMetricEvaluations << " metric evaluations).";
+      if (this->m_ParabolicRefinementStep > 0 &&
+          (this->m_MaximumNumberOfMetricEvaluations == 0 ||
+           this->m_NumberOfMetricEvaluations + evaluationsPerIteration + 1 <= this->m_MaximumNumberOfMetricEvaluations))
+      {
+        description << this->RefineParabolically(position, unitIncrement);
+      }
       this->Stop(StopConditionType::STEP_TOO_SMALL, description.str());
     }
     else if (this->m_CurrentIteration >= this->m_NumberOfIterations)
@@ -320,6 +333,65 @@ HillClimbingOptimizerv4Template<TInternalComputationValueType>::Stop(StopConditi
 
 
 template <typename TInternalComputationValueType>
+std::string
+HillClimbingOptimizerv4Template<TInternalComputationValueType>::RefineParabolically(
+  ParametersType & position, const ParametersType & unitIncrement)
+{
+  const InternalComputationValueType r = this->m_ParabolicRefinementStep;
+  ParametersType                     refined(position);
+  ParametersType                     neighbour(position);
+  InternalComputationValueType       distance2 = 0;
+  MeasureType                        value;
+  try
+  {
+    const MeasureType centre = this->m_CurrentMetricValue; // the value at position
+    for (NumberOfParametersType k = 0; k < position.Size(); ++k)
+    {
+      if (Math::ExactlyEquals(unitIncrement[k], 0.0))
+      {
+        continue;
+      }
+      neighbour = position;
+      neighbour[k] += r * unitIncrement[k];
+      const MeasureType plus = this->EvaluateAt(neighbour);
+      neighbour[k] = position[k] - r * unitIncrement[k];
+      const MeasureType minus = this->EvaluateAt(neighbour);
+      const MeasureType curvature = plus - 2 * centre + minus;
+      if (curvature > 0 && std::isfinite(curvature) && std::isfinite(plus - minus))
+      {
+        const InternalComputationValueType t = std::max(-r, std::min(r, -(plus - minus) * r / (2 * curvature)));
+        refined[k] += t * unitIncrement[k];
+        distance2 += t * t;
+      }
+    }
+    value = this->EvaluateAt(refined);
+  }
+  catch (const ExceptionObject & err)
+  {
+    this->m_Metric->SetParameters(position);
+    this->Stop(StopConditionType::COSTFUNCTION_ERROR,
+               std::string("metric error during the parabolic refinement: ") + err.GetDescription());
+    throw;
+  }
+  std::ostringstream description;
+  if (!std::isfinite(value))
+  {
+    this->m_Metric->SetParameters(position);
+    description << " The parabolic refinement over +-" << r << " gave a non-finite value; the climb's end is kept.";
+    return description.str();
+  }
+  description << " The parabolic refinement over +-" << r << " moved the parameters by " << std::sqrt(distance2)
+              << " (value " << this->m_CurrentMetricValue << " -> " << value << ").";
+  position = refined;
+  this->m_CurrentMetricValue = value;
+  this->m_Metric->SetParameters(position);
+  this->m_Refined = true;
+  this->m_RefinementDistance = std::sqrt(distance2);
+  return description.str();
+}
+
+
+template <typename TInternalComputationValueType>
 auto
 HillClimbingOptimizerv4Template<TInternalComputationValueType>::EvaluateAt(ParametersType & parameters) -> MeasureType
 {
@@ -361,6 +433,7 @@ HillClimbingOptimizerv4Template<TInternalComputationValueType>::PrintSelf(std::o
   os << indent << "StepReductionFactor: " << this->m_StepReductionFactor << std::endl;
   os << indent << "MaximumNumberOfMetricEvaluations: " << this->m_MaximumNumberOfMetricEvaluations << std::endl;
   os << indent << "CurrentStepLength: " << this->m_CurrentStepLength << std::endl;
+  os << indent << "ParabolicRefinementStep: " << this->m_ParabolicRefinementStep << std::endl;
   os << indent << "NumberOfMetricEvaluations: " << this->m_NumberOfMetricEvaluations << std::endl;
   os << indent << "ReuseMetricValues: " << (this->m_ReuseMetricValues ? "true" : "false") << std::endl;
   os << indent << "NumberOfReusedMetricValues: " << this->m_NumberOfReusedMetricValues << std::endl;

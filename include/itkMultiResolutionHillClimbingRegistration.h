@@ -38,10 +38,11 @@ namespace itk
  *    modified):
  *    - optional resolution matching (only when both FixedImageFWHM and MovingImageFWHM are positive): along every
  *      image axis d the effective resolution of an image is \f$e_d = \max(\mathrm{FWHM}, s_d)\f$ (a voxel cannot
- *      resolve less than its size), the target is the broader of the two, \f$t_d = \max(e^F_d, e^M_d)\f$, and each
- *      image is blurred by GaussianResolutionMatchingImageFilter from \f$e_d\f$ to \f$t_d\f$ (so only the sharper
- *      modality is blurred, e.g. the MR to the PET's 8.5 mm). The per-axis rule assumes the two images' axes are
- *      roughly parallel, as they are for scanners' axial volumes;
+ *      resolve less than its size; \f$\sqrt{\mathrm{FWHM}^2 + s_d^2}\f$ with QuadratureResolution), the target is the
+ * broader of the two, \f$t_d = \max(e^F_d, e^M_d)\f$, and each image is blurred by
+ * GaussianResolutionMatchingImageFilter from \f$e_d\f$ to \f$t_d\f$ (so only the sharper modality is blurred, e.g. the
+ * MR to the PET's 8.5 mm). The per-axis rule assumes the two images' axes are roughly parallel, as they are for
+ * scanners' axial volumes;
  *    - resampling to cubic voxels of size \f$v\f$ (VoxelSize, by default the finest sampling resolution) with
  *      ResampleToCubicVoxelsImageFilter (trilinear when upsampling, Gaussian blur before downsampling).
  * -# The starting estimate: the given InitialTransform copied into the optimised transform, or, without one, the
@@ -188,13 +189,21 @@ public:
     std::vector<double> samplingResolutions;
     double              finalStepDivisor{ 256.0 };
     double              voxelSize{ 0.0 };
+    double              matchedBorderExclusion{ 0.0 };
+    double              finalRefinementDivisor{ 0.0 };
+    bool                quadratureResolution{ false };
   };
 
   /** The named schedules:
-   * - "paper" (the default): 6, 3, 1.5 mm, final step 1.5/256 mm, 1.5 mm voxels; the paper's, whose capture
-   *   range the validation study measures;
-   * - "fast": 4, 2 mm, final step 2/32 mm, 2 mm voxels: about a quarter of the paper's samples at each level and
-   *   three fewer halvings of the last step (see the README's comparison with elastix for its time and accuracy).
+   * - "paper" (the default): 6, 3, 1.5 mm, final step 1.5/256 mm, 1.5 mm voxels, no border exclusion, no
+   *   refinement; the paper's, whose capture range the validation study measures;
+   * - "fast": in 3D 4, 2 mm, final step 2/32 mm, 2 mm voxels (about a quarter of the paper's samples at each level
+   *   and three fewer halvings of the last step); in 2D 4, 1.5 mm, final step 1.5/32 mm, 1.5 mm pixels, because a
+   *   2 mm grid leaves a 256 x 256 mm slice 16384 samples for the 4096 cells of a 64 x 64 joint histogram. Both
+   *   take voxel sizes into the effective resolution in quadrature (QuadratureResolution), exclude a border of 5
+   *   matching sigmas after resolution matching (MatchedBorderExclusion) and end with a parabolic refinement over
+   *   a quarter of the finest resolution (FinalRefinementDivisor 4). See the README's
+   *   comparison with elastix for its time and accuracy.
    * Throws itk::ExceptionObject for any other name. */
   static Schedule
   GetPresetSchedule(const std::string & name);
@@ -229,6 +238,32 @@ public:
   /** The last level's minimum step is the finest resolution divided by this. Default 256. */
   itkSetMacro(FinalStepDivisor, double);
   itkGetConstMacro(FinalStepDivisor, double);
+
+  /** The effective resolution of an image along axis d for resolution matching: off (default, the paper's)
+   * \f$e_d = \max(\mathrm{FWHM}, s_d)\f$; on \f$e_d = \sqrt{\mathrm{FWHM}^2 + s_d^2}\f$, the voxel's own
+   * response (a slice profile of width \f$s_d\f$) taken as a Gaussian of FWHM \f$s_d\f$ and added in quadrature.
+   * For a PET of 8.5 mm FWHM and 8 mm slices that is 11.7 mm along z instead of 8.5 mm. */
+  itkSetMacro(QuadratureResolution, bool);
+  itkGetConstMacro(QuadratureResolution, bool);
+  itkBooleanMacro(QuadratureResolution);
+
+  /** After resolution matching, the voxels of a blurred image closer to one of its faces than this many sigmas of
+   * the matching blur (per axis, \f$\lceil k\sigma_d / s_d \rceil\f$ voxels) are left out of the registration,
+   * along every axis that keeps at least half its voxels. The blur there used intensities beyond the image (ITK's
+   * zero-flux boundary), which the other, truly blurred modality does not show; on the phantom's thin MR slab
+   * (26 slices of 4 mm, blurred to PET resolution) those end slices pull the PET about 1 mm along z.
+   * Default 0 (off, the paper's); must be finite and >= 0. Images that are not blurred are not cropped. */
+  void
+  SetMatchedBorderExclusion(double sigmas);
+  itkGetConstMacro(MatchedBorderExclusion, double);
+
+  /** When positive and the optimiser is a HillClimbingOptimizerv4, the last level ends with the optimiser's
+   * parabolic refinement over \f$\pm r_{\mathrm{last}} / D\f$ mm (HillClimbingOptimizerv4::
+   * SetParabolicRefinementStep()); earlier levels never refine. Default 0 (off, the paper's); must be finite and
+   * >= 0. */
+  void
+  SetFinalRefinementDivisor(double divisor);
+  itkGetConstMacro(FinalRefinementDivisor, double);
 
   /** Resample both images to cubic voxels before registering. Default on. */
   itkSetMacro(ResampleToCubicVoxels, bool);
@@ -302,6 +337,12 @@ private:
   void
   VerifyFiniteIntensities(const InternalImageType * image, const char * name) const;
 
+  /** max(fwhm, spacing), or sqrt(fwhm^2 + spacing^2) with QuadratureResolution. */
+  double
+  EffectiveResolution(double fwhm, double spacing) const;
+  /** The image without the border MatchedBorderExclusion leaves out, for these matching sigmas (mm). */
+  InternalImagePointer
+  ExcludeBorder(InternalImageType * image, const FixedArray<double, ImageDimension> & sigmas) const;
   InternalImagePointer
   Preprocess(const InternalImageType * image, double ownFWHM, const typename InternalImageType::SpacingType & other,
              double otherFWHM) const;
@@ -325,6 +366,9 @@ private:
   double                                      m_FinalStepDivisor{ 256.0 };
   bool                                        m_ResampleToCubicVoxels{ true };
   double                                      m_VoxelSize{ 0.0 };
+  double                                      m_MatchedBorderExclusion{ 0.0 };
+  double                                      m_FinalRefinementDivisor{ 0.0 };
+  bool                                        m_QuadratureResolution{ false };
   double                                      m_FixedImageFWHM{ 0.0 };
   double                                      m_MovingImageFWHM{ 0.0 };
 

@@ -28,6 +28,7 @@
 #include "itkRegistrationParameterScalesFromPhysicalShift.h"
 #include "itkRegularStepGradientDescentOptimizerv4.h"
 #include "itkResampleToCubicVoxelsImageFilter.h"
+#include "itkRegionOfInterestImageFilter.h"
 #include "itkRigid2DTransform.h"
 #include "itkSimilarity2DTransform.h"
 #include "itkSimilarity3DTransform.h"
@@ -100,11 +101,12 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetPresetSch
 {
   if (name == "paper")
   {
-    return Schedule{ "paper", { 6.0, 3.0, 1.5 }, 256.0, 0.0 };
+    return Schedule{ "paper", { 6.0, 3.0, 1.5 }, 256.0, 0.0, 0.0, 0.0, false };
   }
   if (name == "fast")
   {
-    return Schedule{ "fast", { 4.0, 2.0 }, 32.0, 0.0 };
+    const double finest = ImageDimension == 2 ? 1.5 : 2.0;
+    return Schedule{ "fast", { 4.0, finest }, 32.0, 0.0, 5.0, 4.0, true };
   }
   itkGenericExceptionMacro("Unknown schedule preset '" << name << "': the presets are paper and fast.");
 }
@@ -133,6 +135,40 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::SetSchedule(
   this->SetSamplingResolutions(schedule.samplingResolutions);
   this->SetFinalStepDivisor(schedule.finalStepDivisor);
   this->SetVoxelSize(schedule.voxelSize);
+  this->SetMatchedBorderExclusion(schedule.matchedBorderExclusion);
+  this->SetFinalRefinementDivisor(schedule.finalRefinementDivisor);
+  this->SetQuadratureResolution(schedule.quadratureResolution);
+}
+
+template <typename TFixedImage, typename TMovingImage>
+void
+MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::SetMatchedBorderExclusion(double sigmas)
+{
+  if (!(sigmas >= 0.0) || !std::isfinite(sigmas))
+  {
+    itkExceptionMacro("The matched border exclusion must be 0 (off) or a positive finite number of sigmas, not "
+                      << sigmas);
+  }
+  if (sigmas != m_MatchedBorderExclusion)
+  {
+    m_MatchedBorderExclusion = sigmas;
+    this->Modified();
+  }
+}
+
+template <typename TFixedImage, typename TMovingImage>
+void
+MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::SetFinalRefinementDivisor(double divisor)
+{
+  if (!(divisor >= 0.0) || !std::isfinite(divisor))
+  {
+    itkExceptionMacro("The final refinement divisor must be 0 (off) or a positive finite number, not " << divisor);
+  }
+  if (divisor != m_FinalRefinementDivisor)
+  {
+    m_FinalRefinementDivisor = divisor;
+    this->Modified();
+  }
 }
 
 template <typename TFixedImage, typename TMovingImage>
@@ -143,7 +179,10 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetPresetSch
   {
     const Schedule preset = GetPresetSchedule(name);
     if (preset.samplingResolutions == schedule.samplingResolutions &&
-        preset.finalStepDivisor == schedule.finalStepDivisor && preset.voxelSize == schedule.voxelSize)
+        preset.finalStepDivisor == schedule.finalStepDivisor && preset.voxelSize == schedule.voxelSize &&
+        preset.matchedBorderExclusion == schedule.matchedBorderExclusion &&
+        preset.finalRefinementDivisor == schedule.finalRefinementDivisor &&
+        preset.quadratureResolution == schedule.quadratureResolution)
     {
       return name;
     }
@@ -155,7 +194,13 @@ template <typename TFixedImage, typename TMovingImage>
 auto
 MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetSchedule() const -> Schedule
 {
-  Schedule current{ "", m_SamplingResolutions, m_FinalStepDivisor, m_VoxelSize };
+  Schedule current{ "",
+                    m_SamplingResolutions,
+                    m_FinalStepDivisor,
+                    m_VoxelSize,
+                    m_MatchedBorderExclusion,
+                    m_FinalRefinementDivisor,
+                    m_QuadratureResolution };
   current.name = GetPresetScheduleName(current);
   return current;
 }
@@ -277,8 +322,8 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Preprocess(
     bool                          blur = false;
     for (unsigned int d = 0; d < ImageDimension; ++d)
     {
-      source[d] = std::max(ownFWHM, image->GetSpacing()[d]);
-      target[d] = std::max(source[d], std::max(otherFWHM, otherSpacing[d]));
+      source[d] = this->EffectiveResolution(ownFWHM, image->GetSpacing()[d]);
+      target[d] = std::max(source[d], this->EffectiveResolution(otherFWHM, otherSpacing[d]));
       blur = blur || target[d] > source[d];
     }
     if (blur)
@@ -290,6 +335,10 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Preprocess(
       match->Update();
       result = match->GetOutput();
       result->DisconnectPipeline();
+      if (m_MatchedBorderExclusion > 0.0)
+      {
+        result = this->ExcludeBorder(result, MatchType::ComputeSigmas(source, target));
+      }
     }
   }
   if (m_ResampleToCubicVoxels)
@@ -301,6 +350,46 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Preprocess(
     result = resample->GetOutput();
     result->DisconnectPipeline();
   }
+  return result;
+}
+
+template <typename TFixedImage, typename TMovingImage>
+double
+MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::EffectiveResolution(double fwhm,
+                                                                                        double spacing) const
+{
+  return m_QuadratureResolution ? std::sqrt(fwhm * fwhm + spacing * spacing) : std::max(fwhm, spacing);
+}
+
+template <typename TFixedImage, typename TMovingImage>
+auto
+MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::ExcludeBorder(
+  InternalImageType * image, const FixedArray<double, ImageDimension> & sigmas) const -> InternalImagePointer
+{
+  auto region = image->GetLargestPossibleRegion();
+  bool crop = false;
+  for (unsigned int d = 0; d < ImageDimension; ++d)
+  {
+    const auto size = static_cast<IndexValueType>(region.GetSize(d));
+    const auto margin =
+      static_cast<IndexValueType>(std::ceil(m_MatchedBorderExclusion * sigmas[d] / image->GetSpacing()[d]));
+    if (margin > 0 && 2 * (size - 2 * margin) >= size)
+    {
+      region.SetIndex(d, region.GetIndex(d) + margin);
+      region.SetSize(d, static_cast<SizeValueType>(size - 2 * margin));
+      crop = true;
+    }
+  }
+  if (!crop)
+  {
+    return image;
+  }
+  auto roi = RegionOfInterestImageFilter<InternalImageType, InternalImageType>::New();
+  roi->SetInput(image);
+  roi->SetRegionOfInterest(region);
+  roi->Update();
+  InternalImagePointer result = roi->GetOutput();
+  result->DisconnectPipeline();
   return result;
 }
 
@@ -376,6 +465,8 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::BeginLevel(u
   {
     hill->SetInitialStepLength(report.initialStepLength);
     hill->SetMinimumStepLength(report.minimumStepLength);
+    hill->SetParabolicRefinementStep(
+      level == last && m_FinalRefinementDivisor > 0.0 ? m_SamplingResolutions[last] / m_FinalRefinementDivisor : 0.0);
   }
   else if (auto * rsgd = dynamic_cast<RegularStepGradientDescentOptimizerv4<double> *>(m_Optimizer.GetPointer()))
   {
@@ -546,6 +637,9 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::PrintSelf(st
   os << indent << "FinalStepDivisor: " << m_FinalStepDivisor << std::endl;
   os << indent << "ResampleToCubicVoxels: " << m_ResampleToCubicVoxels << std::endl;
   os << indent << "VoxelSize: " << m_VoxelSize << std::endl;
+  os << indent << "MatchedBorderExclusion: " << m_MatchedBorderExclusion << std::endl;
+  os << indent << "FinalRefinementDivisor: " << m_FinalRefinementDivisor << std::endl;
+  os << indent << "QuadratureResolution: " << m_QuadratureResolution << std::endl;
   os << indent << "FixedImageFWHM: " << m_FixedImageFWHM << std::endl;
   os << indent << "MovingImageFWHM: " << m_MovingImageFWHM << std::endl;
   os << indent << "PreprocessedFixedImage: " << m_PreprocessedFixedImage.GetPointer() << std::endl;

@@ -424,6 +424,84 @@ TEST(HillClimbingOptimizerv4, HandCountedPathAndEvaluations)
     << optimizer->GetStopConditionDescription();
 }
 
+// The refinement puts every parameter of a quadratic bowl at its minimum, from wherever the climb stopped (the
+// parabola through three points of a quadratic is the quadratic), at the cost of 2m + 1 evaluations.
+TEST(HillClimbingOptimizerv4, ParabolicRefinementFindsTheMinimumOfAQuadratic)
+{
+  const std::vector<double> centre = { 0.3, -0.7, 0.45 };
+  itk::SizeValueType        withoutRefinement = 0;
+  for (double r : { 0.0, 0.5 })
+  {
+    auto metric = AnalyticMetric::New();
+    metric->SetBowl(centre, { 1.0, 4.0, 0.5 });
+    auto optimizer = OptimizerType::New();
+    optimizer->SetMetric(metric);
+    optimizer->SetInitialStepLength(1.0);
+    optimizer->SetMinimumStepLength(0.25);
+    optimizer->SetParabolicRefinementStep(r);
+    optimizer->StartOptimization();
+    EXPECT_EQ(optimizer->GetStopCondition(), StopCondition::STEP_TOO_SMALL);
+    const auto & p = metric->GetParameters();
+    if (r > 0.0)
+    {
+      for (unsigned int k = 0; k < 3; ++k)
+      {
+        EXPECT_NEAR(p[k], centre[k], 1e-12) << k;
+      }
+      EXPECT_NEAR(optimizer->GetValue(), 0.0, 1e-20);
+      EXPECT_TRUE(optimizer->GetRefined());
+      EXPECT_EQ(optimizer->GetNumberOfMetricEvaluations(), withoutRefinement + 2 * 3 + 1);
+      EXPECT_TRUE(Contains(optimizer->GetStopConditionDescription(), "parabolic refinement over +-0.5"))
+        << optimizer->GetStopConditionDescription();
+    }
+    else
+    {
+      withoutRefinement = optimizer->GetNumberOfMetricEvaluations();
+      EXPECT_FALSE(optimizer->GetRefined());
+      // The climb alone stops within half its last step (0.25 / 2) of the centre, but not at it.
+      double distance2 = 0.0;
+      for (unsigned int k = 0; k < 3; ++k)
+      {
+        EXPECT_LE(std::abs(p[k] - centre[k]), 0.125 + 1e-12) << k;
+        distance2 += (p[k] - centre[k]) * (p[k] - centre[k]);
+      }
+      EXPECT_GT(distance2, 1e-4);
+    }
+  }
+}
+
+// On a bowl with deep ripples (period 0.2), the climb stops in a ripple's well. Over +-0.6 (three periods) the ripple
+// adds the same value at x - 0.6, x and x + 0.6, so the parabola is the bowl's: the refinement lands on the centre.
+TEST(HillClimbingOptimizerv4, ParabolicRefinementLooksPastRipplesAndIsClamped)
+{
+  const std::vector<double> centre = { 0.37, -0.61 };
+  auto                      climbOnly = AnalyticMetric::New();
+  auto                      refined = AnalyticMetric::New();
+  double                    distance[2] = { 0.0, 0.0 };
+  int                       i = 0;
+  for (const auto & metric : { climbOnly, refined })
+  {
+    metric->SetBowl(centre, { 1.0, 1.0 });
+    metric->SetRipple(0.2, 2.0 * 3.141592653589793 / 0.2);
+    auto optimizer = OptimizerType::New();
+    optimizer->SetMetric(metric);
+    optimizer->SetInitialStepLength(1.0);
+    optimizer->SetMinimumStepLength(1.0 / 64.0);
+    optimizer->SetParabolicRefinementStep(i == 0 ? 0.0 : 0.6);
+    optimizer->StartOptimization();
+    const auto & p = metric->GetParameters();
+    distance[i] = std::hypot(p[0] - centre[0], p[1] - centre[1]);
+    ++i;
+  }
+  EXPECT_GT(distance[0], 0.05); // the climb is caught by a ripple
+  EXPECT_LT(distance[1], 1e-9);
+  // The refined run climbed the same path, then moved each parameter by at most the refinement step.
+  for (unsigned int k = 0; k < 2; ++k)
+  {
+    EXPECT_LE(std::abs(refined->GetParameters()[k] - climbOnly->GetParameters()[k]), 0.6 + 1e-12) << k;
+  }
+}
+
 TEST(HillClimbingOptimizerv4, StopConditions)
 {
   auto metric = AnalyticMetric::New();
@@ -655,6 +733,7 @@ TEST(HillClimbingOptimizerv4, PrintSelfPrintsEveryMember)
                              "StepReductionFactor: 0.5",
                              "MaximumNumberOfMetricEvaluations: 0",
                              "CurrentStepLength: ",
+                             "ParabolicRefinementStep: 0",
                              "NumberOfMetricEvaluations: ",
                              "NumberOfAcceptedMoves: 1",
                              "NumberOfStepReductions: 9",
@@ -856,9 +935,19 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
   EXPECT_EQ(paper.samplingResolutions, std::vector<double>({ 6.0, 3.0, 1.5 }));
   EXPECT_EQ(paper.finalStepDivisor, 256.0);
   EXPECT_EQ(paper.voxelSize, 0.0);
+  EXPECT_EQ(paper.matchedBorderExclusion, 0.0);
+  EXPECT_EQ(paper.finalRefinementDivisor, 0.0);
+  EXPECT_FALSE(paper.quadratureResolution);
+  // ImageType is 2D: the fast preset ends at 1.5 mm there, at 2 mm in 3D.
   const auto fast = RegistrationType::GetPresetSchedule("fast");
-  EXPECT_EQ(fast.samplingResolutions, std::vector<double>({ 4.0, 2.0 }));
+  EXPECT_EQ(fast.samplingResolutions, std::vector<double>({ 4.0, 1.5 }));
+  const auto fast3D =
+    itk::MultiResolutionHillClimbingRegistration<itk::Image<float, 3>>::GetPresetSchedule("fast").samplingResolutions;
+  EXPECT_EQ(fast3D, std::vector<double>({ 4.0, 2.0 }));
   EXPECT_EQ(fast.finalStepDivisor, 32.0);
+  EXPECT_EQ(fast.matchedBorderExclusion, 5.0);
+  EXPECT_EQ(fast.finalRefinementDivisor, 4.0);
+  EXPECT_TRUE(fast.quadratureResolution);
   EXPECT_EQ(RegistrationType::GetPresetScheduleNames(), std::vector<std::string>({ "paper", "fast" }));
   EXPECT_THROW(RegistrationType::GetPresetSchedule("quick"), itk::ExceptionObject);
 
@@ -868,6 +957,17 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
   EXPECT_EQ(RegistrationType::GetPresetScheduleName(renamed), "fast");
   renamed.voxelSize = 1.0;
   EXPECT_EQ(RegistrationType::GetPresetScheduleName(renamed), "custom");
+  for (int field = 0; field < 3; ++field)
+  {
+    auto changed = fast;
+    (field == 0   ? changed.matchedBorderExclusion
+     : field == 1 ? changed.finalRefinementDivisor
+                  : changed.finalStepDivisor) += 1.0;
+    EXPECT_EQ(RegistrationType::GetPresetScheduleName(changed), "custom") << field;
+  }
+  auto linear = fast;
+  linear.quadratureResolution = false;
+  EXPECT_EQ(RegistrationType::GetPresetScheduleName(linear), "custom");
   EXPECT_EQ(RegistrationType::GetPresetScheduleName(paper), "paper");
 
   // A new registration runs the paper's schedule; SetSchedule() sets all three values; a change names it custom.
@@ -876,6 +976,9 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
   registration->SetSchedule(fast);
   EXPECT_EQ(registration->GetSamplingResolutions(), fast.samplingResolutions);
   EXPECT_EQ(registration->GetFinalStepDivisor(), 32.0);
+  EXPECT_EQ(registration->GetMatchedBorderExclusion(), 5.0);
+  EXPECT_EQ(registration->GetFinalRefinementDivisor(), 4.0);
+  EXPECT_TRUE(registration->GetQuadratureResolution());
   EXPECT_EQ(registration->GetSchedule().name, "fast");
   registration->SetFinalStepDivisor(64.0);
   EXPECT_EQ(registration->GetSchedule().name, "custom");
@@ -885,6 +988,64 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
   bad = fast;
   bad.samplingResolutions = { 2.0, 4.0 };
   EXPECT_THROW(registration->SetSchedule(bad), itk::ExceptionObject);
+  for (double value : { -1.0, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity() })
+  {
+    EXPECT_THROW(registration->SetMatchedBorderExclusion(value), itk::ExceptionObject) << value;
+    EXPECT_THROW(registration->SetFinalRefinementDivisor(value), itk::ExceptionObject) << value;
+  }
+}
+
+// MatchedBorderExclusion leaves out ceil(k sigma_d / s_d) voxels on each side of the blurred image only, with the
+// matching sigma of the chosen resolution model; an axis that would keep less than half its voxels stays whole.
+TEST(MultiResolutionHillClimbingRegistration, MatchedBorderExclusionCropsTheBlurredImageByKSigmas)
+{
+  using RegistrationType = itk::MultiResolutionHillClimbingRegistration<ImageType, ImageType>;
+  const auto fixed = MakeBlob(24.0, 22.0, 1.0);  // 1 mm pixels, FWHM 1 mm: blurred to the moving's 4 mm
+  const auto moving = MakeBlob(25.0, 22.0, 1.0); // FWHM 4 mm: left alone
+  const auto size = fixed->GetLargestPossibleRegion().GetSize();
+  for (bool quadrature : { false, true })
+  {
+    for (double k : { 0.0, 2.0, 3.0 })
+    {
+      auto registration = RegistrationType::New();
+      registration->SetFixedImage(fixed);
+      registration->SetMovingImage(moving);
+      registration->SetMetric(itk::NormalizedTsallisMutualInformationImageToImageMetricv4<ImageType>::New());
+      registration->SetSamplingResolutions({ 4.0, 2.0 });
+      registration->SetFinalStepDivisor(4.0);
+      registration->SetResampleToCubicVoxels(false);
+      registration->SetFixedImageFWHM(1.0);
+      registration->SetMovingImageFWHM(4.0);
+      registration->SetQuadratureResolution(quadrature);
+      registration->SetMatchedBorderExclusion(k);
+      registration->Update();
+      // Independent closed form of the matching sigma (mm): sqrt(target^2 - source^2) / (2 sqrt(2 ln 2)).
+      const double source = quadrature ? std::sqrt(2.0) : 1.0;
+      const double target = quadrature ? std::sqrt(17.0) : 4.0;
+      const double sigma = std::sqrt(target * target - source * source) / (2.0 * std::sqrt(2.0 * std::log(2.0)));
+      const auto   margin = static_cast<itk::SizeValueType>(std::ceil(k * sigma));
+      const auto   region = registration->GetPreprocessedFixedImage()->GetLargestPossibleRegion();
+      for (unsigned int d = 0; d < 2; ++d)
+      {
+        EXPECT_EQ(region.GetSize(d), size[d] - 2 * margin) << "k " << k << " quadrature " << quadrature;
+        EXPECT_NEAR(
+          registration->GetPreprocessedFixedImage()->GetOrigin()[d], fixed->GetOrigin()[d] + margin * 1.0, 1e-9);
+      }
+      EXPECT_EQ(registration->GetPreprocessedMovingImage()->GetLargestPossibleRegion().GetSize(), size);
+    }
+  }
+  // 20 sigmas would leave less than half of each axis: nothing is cut.
+  auto registration = RegistrationType::New();
+  registration->SetFixedImage(fixed);
+  registration->SetMovingImage(moving);
+  registration->SetMetric(itk::NormalizedTsallisMutualInformationImageToImageMetricv4<ImageType>::New());
+  registration->SetSamplingResolutions({ 4.0, 2.0 });
+  registration->SetResampleToCubicVoxels(false);
+  registration->SetFixedImageFWHM(1.0);
+  registration->SetMovingImageFWHM(4.0);
+  registration->SetMatchedBorderExclusion(20.0);
+  registration->Update();
+  EXPECT_EQ(registration->GetPreprocessedFixedImage()->GetLargestPossibleRegion().GetSize(), size);
 }
 
 // The fast schedule recovers a shift the test applied itself, with the same result for 1 and 2 threads (nearest-bin

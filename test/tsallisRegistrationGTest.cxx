@@ -407,10 +407,16 @@ TEST(RegistrationSchedule, FastPresetOnTheClassicPairForOneAndTwoThreads)
   }
   tsallis::RegistrationOptions options;
   options.metric = "nmi";
-  const auto schedule = itk::MultiResolutionHillClimbingRegistration<itk::Image<float, 2>>::GetPresetSchedule("fast");
+  // The options as the tool's --preset fast sets them: the 3D preset's values, whose levels mean the 2D preset's in
+  // 2D (4, 1.5 mm).
+  options.preset = "fast";
+  const auto schedule = itk::MultiResolutionHillClimbingRegistration<itk::Image<float, 3>>::GetPresetSchedule("fast");
   options.levels = schedule.samplingResolutions;
   options.finalStepDivisor = schedule.finalStepDivisor;
   options.voxelSize = schedule.voxelSize;
+  options.matchedBorderExclusion = schedule.matchedBorderExclusion;
+  options.finalRefinementDivisor = schedule.finalRefinementDivisor;
+  options.quadratureResolution = schedule.quadratureResolution;
   std::vector<double>     parameters[2];
   const itk::ThreadIdType saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
   for (unsigned int threads : { 1u, 2u })
@@ -418,14 +424,21 @@ TEST(RegistrationSchedule, FastPresetOnTheClassicPairForOneAndTwoThreads)
     itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(threads);
     const auto result = tsallis::RegisterImages<2>(fixed, moving, options);
     EXPECT_EQ(result.schedule, "fast");
-    EXPECT_EQ(result.levels.size(), 2u);
+    ASSERT_EQ(result.levels.size(), 2u);
+    EXPECT_EQ(result.levels[1].samplingResolution, 1.5);
+    EXPECT_EQ(result.levels[1].minimumStepLength, 1.5 / 32.0);
+    // The last level's stop condition tells of the parabolic refinement over 1.5 / 4 mm.
+    EXPECT_NE(result.levels[1].stopCondition.find("parabolic refinement over +-0.375"), std::string::npos)
+      << result.levels[1].stopCondition;
+    EXPECT_EQ(result.levels[0].stopCondition.find("parabolic"), std::string::npos);
     const auto * found = AsMatrixOffset<2>(result);
     ASSERT_NE(found, nullptr);
     auto truth = SoftwareGuideTruth();
     std::cout << "fast preset, " << threads << " thread(s): corner error " << CornerError<2>(fixed, found, truth)
               << " mm, " << result.metricEvaluations << " evaluations\n";
     EXPECT_NEAR(Angle2D(found) / degree, 10.0, 0.5);
-    EXPECT_LT(CornerError<2>(fixed, found, truth), 1.5);
+    // Issue 17's requirement for the fast preset on this pair.
+    EXPECT_LT(CornerError<2>(fixed, found, truth), 0.2);
     parameters[threads - 1] = result.parameters;
   }
   itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(saved);

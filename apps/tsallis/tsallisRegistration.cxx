@@ -26,6 +26,7 @@
 #include "itkResampleImageFilter.h"
 #include "itkTsallisMetricFactory.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -65,9 +66,31 @@ AddScheduleOptions(ArgumentParser & parser, const std::string & levelsOption)
     {
       levels += (levels.empty() ? "" : ",") + Json::FormatNumber(l);
     }
-    presets += (presets.empty() ? "" : "; ") + name + ": levels " + levels + " mm, final step " +
-               Json::FormatNumber(schedule.samplingResolutions.back()) + "/" +
+    const auto schedule2D = itk::MultiResolutionHillClimbingRegistration<InternalImage<2>>::GetPresetSchedule(name);
+    if (schedule2D.samplingResolutions != schedule.samplingResolutions)
+    {
+      levels += " (2D: " + Json::FormatNumber(schedule2D.samplingResolutions.front());
+      for (std::size_t l = 1; l < schedule2D.samplingResolutions.size(); ++l)
+      {
+        levels += "," + Json::FormatNumber(schedule2D.samplingResolutions[l]);
+      }
+      levels += ")";
+    }
+    presets += (presets.empty() ? "" : "; ") + name + ": levels " + levels + " mm, final step finest/" +
                Json::FormatNumber(schedule.finalStepDivisor) + " mm";
+    if (schedule.finalRefinementDivisor > 0.0)
+    {
+      presets += ", parabolic refinement over finest/" + Json::FormatNumber(schedule.finalRefinementDivisor) + " mm";
+    }
+    if (schedule.quadratureResolution)
+    {
+      presets += ", voxel size and FWHM in quadrature";
+    }
+    if (schedule.matchedBorderExclusion > 0.0)
+    {
+      presets +=
+        ", " + Json::FormatNumber(schedule.matchedBorderExclusion) + "-sigma border of blurred images left out";
+    }
   }
   parser.AddOption(
     "preset", "NAME", "registration schedule (" + presets + "); the options below replace its values", "paper");
@@ -86,13 +109,21 @@ ReadScheduleOptions(const ArgumentParser & parser, const std::string & levelsOpt
   options.finalStepDivisor =
     parser.IsSet("final-step-divisor") ? parser.GetDouble("final-step-divisor", 1.0, 1e9) : schedule.finalStepDivisor;
   options.voxelSize = schedule.voxelSize;
+  options.matchedBorderExclusion = schedule.matchedBorderExclusion;
+  options.finalRefinementDivisor = schedule.finalRefinementDivisor;
+  options.quadratureResolution = schedule.quadratureResolution;
 }
 
 std::string
 ScheduleName(const RegistrationOptions & options)
 {
-  return ScheduleRegistration::GetPresetScheduleName(
-    { "", options.levels, options.finalStepDivisor, options.voxelSize });
+  return ScheduleRegistration::GetPresetScheduleName({ "",
+                                                       options.levels,
+                                                       options.finalStepDivisor,
+                                                       options.voxelSize,
+                                                       options.matchedBorderExclusion,
+                                                       options.finalRefinementDivisor,
+                                                       options.quadratureResolution });
 }
 
 void
@@ -171,10 +202,20 @@ RegisterImages(const itk::Image<float, VDimension> * fixed, const itk::Image<flo
                                  : options.transform == "affine"     ? Kind::Affine
                                                                      : Kind::Rigid);
   registration->SetInitialTransform(initialTransform);
-  registration->SetSamplingResolutions(options.levels);
-  registration->SetFinalStepDivisor(options.finalStepDivisor);
+  // The options hold the 3D preset's levels; in 2D, the same levels mean the 2D preset's.
+  const auto & names = RegistrationType::GetPresetScheduleNames();
+  const bool   presetLevels =
+    std::find(names.begin(), names.end(), options.preset) != names.end() &&
+    options.levels == ScheduleRegistration::GetPresetSchedule(options.preset).samplingResolutions;
+  registration->SetSchedule(
+    { options.preset,
+      presetLevels ? RegistrationType::GetPresetSchedule(options.preset).samplingResolutions : options.levels,
+      options.finalStepDivisor,
+      options.voxelSize,
+      options.matchedBorderExclusion,
+      options.finalRefinementDivisor,
+      options.quadratureResolution });
   registration->SetResampleToCubicVoxels(options.resampleToCubicVoxels);
-  registration->SetVoxelSize(options.voxelSize);
   registration->SetFixedImageFWHM(options.fixedFWHM);
   registration->SetMovingImageFWHM(options.movingFWHM);
   if (options.optimizer == "regular-step")

@@ -60,9 +60,14 @@ struct RegistrationOptions
   std::vector<double> levels{ 6.0, 3.0, 1.5 };
   double              finalStepDivisor{ 256.0 };
   bool                resampleToCubicVoxels{ true };
-  double              voxelSize{ 0.0 };  ///< 0: the finest level
-  double              fixedFWHM{ 0.0 };  ///< mm; resolution matching when both are > 0
-  double              movingFWHM{ 0.0 }; ///< mm
+  /** 0: the finest level. levels, finalStepDivisor and voxelSize are the 3D preset's; a 2D registration whose
+   * levels equal the 3D preset's runs the 2D preset's levels (the fast preset ends at 1.5 mm in 2D, 2 mm in 3D). */
+  double voxelSize{ 0.0 };
+  double matchedBorderExclusion{ 0.0 }; ///< sigmas; the preset's (MultiResolutionHillClimbingRegistration)
+  double finalRefinementDivisor{ 0.0 }; ///< 0: no parabolic refinement; the preset's
+  bool   quadratureResolution{ false }; ///< the preset's
+  double fixedFWHM{ 0.0 };              ///< mm; resolution matching when both are > 0
+  double movingFWHM{ 0.0 };             ///< mm
   /** hill-climbing (the paper's HillClimbingOptimizerv4) or regular-step (RegularStepGradientDescentOptimizerv4 with
    * the same per-level schedule, for comparison; needs a differentiable measure: mattes or ncc, or mi, nmi, ecc, mit,
    * nmit, whose histograms then use Parzen windows instead of nearest bins). */
