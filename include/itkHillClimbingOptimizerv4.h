@@ -81,8 +81,9 @@ namespace itk
  * above the climb's. Off (0) by default, which is the paper's method.
  *
  * One StartOptimization() thus costs \f$1 + 2m \times\f$ GetCurrentIteration() metric evaluations (the 1 is
- * the value at the starting position), reported by GetNumberOfMetricEvaluations(). When the optimisation ends,
- * the metric's parameters are those of the best position found and GetValue() is its metric value.
+ * the value at the starting position; 2m + 1 more with a parabolic refinement), reported by
+ * GetNumberOfMetricEvaluations(). When the optimisation ends, the metric's parameters are those of the best
+ * position found (of the refined position, after a parabolic refinement) and GetValue() is its metric value.
  *
  * \par Step length and parameter scales
  * The step is given in the physical units of the parameter scales. ITK defines the scale of parameter \f$k\f$
