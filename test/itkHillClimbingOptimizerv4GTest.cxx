@@ -1055,30 +1055,50 @@ TEST(MultiResolutionHillClimbingRegistration, FastScheduleRecoversAKnownShiftFor
   using RegistrationType = itk::MultiResolutionHillClimbingRegistration<ImageType, ImageType>;
   const auto              fixed = MakeBlob(24.0, 22.0, 1.0);
   const auto              moving = MakeBlob(26.5, 20.75, 1.0); // moving = fixed shifted by (2.5, -1.25) mm
-  std::vector<double>     results[2];
   const itk::ThreadIdType savedThreads = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
-  for (unsigned int threads : { 1u, 2u })
+  // Without resolution matching, and with it (the fixed blob blurred from 1 to 4 mm, in quadrature, and its border
+  // left out): the refinement, the quadrature rule and the border exclusion all run.
+  for (bool matched : { false, true })
   {
-    itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(threads);
-    auto registration = RegistrationType::New();
-    registration->SetFixedImage(fixed);
-    registration->SetMovingImage(moving);
-    auto metric = itk::NormalizedTsallisMutualInformationImageToImageMetricv4<ImageType>::New();
-    metric->SetNumberOfHistogramBins(32);
-    registration->SetMetric(metric);
-    registration->SetSchedule(RegistrationType::GetPresetSchedule("fast"));
-    registration->Update();
-    EXPECT_EQ(metric->GetNumberOfWorkUnitsUsed(), threads);
-    const auto * transform = registration->GetTransform();
-    // Fixed -> moving: the translation of the blob centre.
-    ImageType::PointType centre;
-    centre[0] = 24.0;
-    centre[1] = 22.0;
-    const auto mapped = transform->TransformPoint(centre);
-    EXPECT_NEAR(mapped[0], 26.5, 0.1);
-    EXPECT_NEAR(mapped[1], 20.75, 0.1);
-    results[threads - 1].assign(transform->GetParameters().begin(), transform->GetParameters().end());
+    std::vector<double> results[2];
+    for (unsigned int threads : { 1u, 2u })
+    {
+      itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(threads);
+      auto registration = RegistrationType::New();
+      registration->SetFixedImage(fixed);
+      registration->SetMovingImage(moving);
+      auto metric = itk::NormalizedTsallisMutualInformationImageToImageMetricv4<ImageType>::New();
+      metric->SetNumberOfHistogramBins(32);
+      registration->SetMetric(metric);
+      registration->SetSchedule(RegistrationType::GetPresetSchedule("fast"));
+      if (matched)
+      {
+        registration->SetFixedImageFWHM(1.0);
+        registration->SetMovingImageFWHM(4.0);
+      }
+      registration->Update();
+      EXPECT_EQ(metric->GetNumberOfWorkUnitsUsed(), threads);
+      const auto & last = registration->GetLevelReports().back();
+      EXPECT_NE(last.stopCondition.find("parabolic refinement"), std::string::npos) << last.stopCondition;
+      if (matched)
+      {
+        // 5 sigmas of sqrt(17 - 2) / 2.3548 mm = 8.22 mm: 9 pixels of 1 mm off each side, before the 1.5 mm
+        // resampling.
+        const auto size = registration->GetPreprocessedFixedImage()->GetLargestPossibleRegion().GetSize();
+        const auto spacing = registration->GetPreprocessedFixedImage()->GetSpacing();
+        EXPECT_NEAR(size[0] * spacing[0], 48.0 - 18.0, 1.5);
+      }
+      const auto * transform = registration->GetTransform();
+      // Fixed -> moving: the translation of the blob centre.
+      ImageType::PointType centre;
+      centre[0] = 24.0;
+      centre[1] = 22.0;
+      const auto mapped = transform->TransformPoint(centre);
+      EXPECT_NEAR(mapped[0], 26.5, 0.1) << "matched " << matched;
+      EXPECT_NEAR(mapped[1], 20.75, 0.1) << "matched " << matched;
+      results[threads - 1].assign(transform->GetParameters().begin(), transform->GetParameters().end());
+    }
+    EXPECT_EQ(results[0], results[1]) << "matched " << matched;
   }
   itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(savedThreads);
-  EXPECT_EQ(results[0], results[1]);
 }
