@@ -319,7 +319,18 @@ TEST(TsallisCaptureRange, DefaultMeasuresAndPresetAreRecorded)
   ASSERT_TRUE(tsallis::ParseCaptureRangeArguments(
     { "--fixed", "f.nii", "--moving", "m.nii", "--truth", "t.tfm", "--out", "o", "--preset", "fast" }, fast, nullptr));
   EXPECT_EQ(fast.registration.levels, std::vector<double>({ 4.0, 2.0 }));
+  EXPECT_EQ(fast.registration.finalStepDivisor, 32.0);
+  EXPECT_EQ(fast.registration.finalRefinementDivisor, 4.0);
+  EXPECT_EQ(fast.registration.matchedBorderExclusion, 5.0);
+  EXPECT_TRUE(fast.registration.quadratureResolution);
   EXPECT_EQ(tsallis::ScheduleName(fast.registration), "fast");
+  EXPECT_EQ(options.registration.finalRefinementDivisor, 0.0);
+  EXPECT_EQ(options.registration.matchedBorderExclusion, 0.0);
+  EXPECT_FALSE(options.registration.quadratureResolution);
+  // A fast study with the refinement switched off is no longer the fast preset.
+  auto noRefinement = fast.registration;
+  noRefinement.finalRefinementDivisor = 0.0;
+  EXPECT_EQ(tsallis::ScheduleName(noRefinement), "custom");
   // Every row carries its schedule: the CSV round trip keeps it.
   tsallis::CaptureRangeRow row;
   row.measure = "nmi";
@@ -632,6 +643,16 @@ TEST(TsallisCaptureRange, ResumeDoesNotRedoRowsAndRepairsAPartialLine)
   EXPECT_THROW(tsallis::RunCaptureRangeStudy(p.fixed, p.moving, p.truth, changed, nullptr), tsallis::UsageError);
   changed = options;
   changed.registration.levels = { 8.0 };
+  EXPECT_THROW(tsallis::RunCaptureRangeStudy(p.fixed, p.moving, p.truth, changed, nullptr), tsallis::UsageError);
+  // The fast preset's refinement, quadrature rule and border exclusion are part of the record too.
+  changed = options;
+  changed.registration.finalRefinementDivisor = 4.0;
+  EXPECT_THROW(tsallis::RunCaptureRangeStudy(p.fixed, p.moving, p.truth, changed, nullptr), tsallis::UsageError);
+  changed = options;
+  changed.registration.quadratureResolution = true;
+  EXPECT_THROW(tsallis::RunCaptureRangeStudy(p.fixed, p.moving, p.truth, changed, nullptr), tsallis::UsageError);
+  changed = options;
+  changed.registration.matchedBorderExclusion = 5.0;
   EXPECT_THROW(tsallis::RunCaptureRangeStudy(p.fixed, p.moving, p.truth, changed, nullptr), tsallis::UsageError);
 }
 

@@ -186,6 +186,20 @@ OptionsRecord(const CaptureRangeOptions & options, double successMm)
     .Set("fixed_fwhm", Number(r.fixedFWHM))
     .Set("moving_fwhm", Number(r.movingFWHM))
     .Set("transform", "euler");
+  // Recorded only when set (the fast preset), so that the records of paper-preset studies are unchanged and a study
+  // begun with another schedule is refused rather than mixed.
+  if (r.matchedBorderExclusion > 0.0)
+  {
+    j.Set("matched_border_exclusion_sigmas", Number(r.matchedBorderExclusion));
+  }
+  if (r.finalRefinementDivisor > 0.0)
+  {
+    j.Set("final_refinement_divisor", Number(r.finalRefinementDivisor));
+  }
+  if (r.quadratureResolution)
+  {
+    j.Set("quadrature_resolution", true);
+  }
   return j;
 }
 
