@@ -18,6 +18,7 @@
 // Tests of the clinical experiment (manifest, corner errors on a pair with a known transform, resumability) and of
 // the study report.
 #include "tsallisClinical.h"
+#include "tsallisErrors.h"
 #include "tsallisFigureLayouts.h"
 #include "tsallisReport.h"
 
@@ -508,6 +509,31 @@ TEST(TsallisClinical, ResumesWithoutRedoingFinishedRows)
   EXPECT_NE(log[0].find("1 already in"), std::string::npos);
   EXPECT_NE(log[0].find("1 to run"), std::string::npos);
   EXPECT_EQ(tsallis::ParseClinicalCsv(tsallis::ReadTextFile(csv.string())).size(), 2u);
+
+  // Other registration settings in the same directory are refused, and nothing is changed: rows of one schedule
+  // are never resumed with another.
+  const std::string before = tsallis::ReadTextFile(csv.string());
+  const std::string record = tsallis::ReadTextFile((dir / "out" / "clinical_options.json").string());
+  EXPECT_NE(record.find("\"pyramid\": \"8,4\""), std::string::npos) << record;
+  auto otherLevels = FastSettings(dir / "out", { "nmi", "ecc" });
+  otherLevels.registration.levels = { 8.0 };
+  try
+  {
+    tsallis::RunClinicalStudy(pairs, otherLevels);
+    ADD_FAILURE() << "other levels were accepted";
+  }
+  catch (const tsallis::UsageError & e)
+  {
+    EXPECT_NE(std::string(e.what()).find("holds a study with other options (recorded \"pyramid\": \"8,4\", but now "
+                                         "\"pyramid\": \"8\","),
+              std::string::npos)
+      << e.what();
+  }
+  auto refined = FastSettings(dir / "out", { "nmi" });
+  refined.registration.finalRefinementDivisor = 4.0;
+  EXPECT_THROW(tsallis::RunClinicalStudy(pairs, refined), tsallis::UsageError);
+  EXPECT_EQ(tsallis::ReadTextFile(csv.string()), before);
+  EXPECT_EQ(tsallis::ReadTextFile((dir / "out" / "clinical_options.json").string()), record);
   fs::remove_all(dir);
 }
 

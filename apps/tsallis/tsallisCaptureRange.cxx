@@ -176,30 +176,8 @@ OptionsRecord(const CaptureRangeOptions & options, double successMm)
     .Set("measures", measures)
     .Set("seed", options.seed)
     .Set("success_mm", Number(successMm))
-    .Set("success_rule", options.successMm > 0.0 ? "given" : "auto")
-    .Set("preset", ScheduleName(r))
-    .Set("pyramid", JoinNumbers(r.levels))
-    .Set("final_step_divisor", Number(r.finalStepDivisor))
-    .Set("bins", r.bins)
-    .Set("cubic_voxels", r.resampleToCubicVoxels)
-    .Set("voxel_size", Number(r.voxelSize))
-    .Set("fixed_fwhm", Number(r.fixedFWHM))
-    .Set("moving_fwhm", Number(r.movingFWHM))
-    .Set("transform", "euler");
-  // Recorded only when set (the fast preset), so that the records of paper-preset studies are unchanged and a study
-  // begun with another schedule is refused rather than mixed.
-  if (r.matchedBorderExclusion > 0.0)
-  {
-    j.Set("matched_border_exclusion_sigmas", Number(r.matchedBorderExclusion));
-  }
-  if (r.finalRefinementDivisor > 0.0)
-  {
-    j.Set("final_refinement_divisor", Number(r.finalRefinementDivisor));
-  }
-  if (r.quadratureResolution)
-  {
-    j.Set("quadrature_resolution", true);
-  }
+    .Set("success_rule", options.successMm > 0.0 ? "given" : "auto");
+  AddRegistrationRecord(j, r);
   return j;
 }
 
@@ -889,26 +867,7 @@ CheckCaptureOptionsRecord(const CaptureRangeOptions & options, const CaptureRang
     }
     return;
   }
-  const std::string previous = ReadTextFile(summary.optionsPath);
-  if (previous == record)
-  {
-    return;
-  }
-  const auto  a = Split(previous, '\n');
-  const auto  b = Split(record, '\n');
-  std::string difference;
-  for (std::size_t i = 0; i < std::max(a.size(), b.size()); ++i)
-  {
-    const std::string x = i < a.size() ? Trim(a[i]) : "";
-    const std::string y = i < b.size() ? Trim(b[i]) : "";
-    if (x != y)
-    {
-      difference = "recorded " + x + " but now " + y;
-      break;
-    }
-  }
-  throw UsageError("tsallis capture-range: '" + options.outputDirectory + "' holds a study with other options (" +
-                   difference + "); use another --out or the same options");
+  CheckStudyRecord("tsallis capture-range", options.outputDirectory, summary.optionsPath, record);
 }
 
 std::string

@@ -1204,7 +1204,14 @@ RunClinicalStudy(const std::vector<ClinicalPair> & pairs, const ClinicalSettings
     CreateDirectories((out / "figures").string());
   }
   const std::vector<Gold> golds = CheckClinicalInputs(pairs, settings);
-  StudyRunnerSettings     runnerSettings;
+  // The registration settings of the rows: resuming with others is refused (measures and pairs may change).
+  Json record = Json::Object();
+  record.Set("study", "tsallis clinical 1");
+  AddRegistrationRecord(record, settings.registration);
+  record.Set("pet_fwhm", Json::FormatNumber(settings.petFWHM));
+  CheckStudyRecord(
+    "tsallis clinical", settings.outputDirectory, (out / "clinical_options.json").string(), record.Dump(2) + "\n");
+  StudyRunnerSettings runnerSettings;
   runnerSettings.csvPath = (out / "clinical.csv").string();
   runnerSettings.csvHeader = ClinicalCsvHeader();
   runnerSettings.jobs = settings.jobs;

@@ -192,6 +192,8 @@ struct ClinicalSettings
 
 /** Run (or resume) the study with a StudyRunner (tsallisStudyRunner.h), one job per pair: rows already in
  * DIR/clinical.csv (same patient, pair and measure) are skipped, a last line without a newline is redone.
+ * DIR/clinical_options.json records the registration settings (schedule, bins, transform, PET FWHM); a directory
+ * whose record differs is refused with UsageError before anything is written (CheckStudyRecord).
  * Writes DIR/clinical.csv (a row appended after every registration), DIR/clinical.md, DIR/clinical_summary.csv,
  * DIR/clinical.json, DIR/transforms/<patient>_<pair>_<measure>.tfm and _rire.txt, DIR/tracking/*.csv and, with the
  * callbacks, DIR/figures/tracking_<patient>_<pair>.png (MakeTrackingChart) and DIR/figures/overlay_<patient>_<pair>.png

@@ -127,6 +127,37 @@ ScheduleName(const RegistrationOptions & options)
 }
 
 void
+AddRegistrationRecord(Json & record, const RegistrationOptions & options)
+{
+  std::string pyramid;
+  for (std::size_t l = 0; l < options.levels.size(); ++l)
+  {
+    pyramid += (l ? "," : "") + Json::FormatNumber(options.levels[l]);
+  }
+  record.Set("preset", ScheduleName(options))
+    .Set("pyramid", pyramid)
+    .Set("final_step_divisor", Json::FormatNumber(options.finalStepDivisor))
+    .Set("bins", options.bins)
+    .Set("cubic_voxels", options.resampleToCubicVoxels)
+    .Set("voxel_size", Json::FormatNumber(options.voxelSize))
+    .Set("fixed_fwhm", Json::FormatNumber(options.fixedFWHM))
+    .Set("moving_fwhm", Json::FormatNumber(options.movingFWHM))
+    .Set("transform", options.transform);
+  if (options.matchedBorderExclusion > 0.0)
+  {
+    record.Set("matched_border_exclusion_sigmas", Json::FormatNumber(options.matchedBorderExclusion));
+  }
+  if (options.finalRefinementDivisor > 0.0)
+  {
+    record.Set("final_refinement_divisor", Json::FormatNumber(options.finalRefinementDivisor));
+  }
+  if (options.quadratureResolution)
+  {
+    record.Set("quadrature_resolution", true);
+  }
+}
+
+void
 VerifyTransformName(const std::string & name)
 {
   if (name != "euler" && name != "versor" && name != "similarity" && name != "affine")

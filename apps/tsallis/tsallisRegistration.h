@@ -21,6 +21,8 @@
 #ifndef tsallisRegistration_h
 #define tsallisRegistration_h
 
+#include "tsallisJson.h"
+
 #include "itkImage.h"
 #include "itkTransform.h"
 
@@ -118,6 +120,12 @@ ReadScheduleOptions(const ArgumentParser & parser, const std::string & levelsOpt
 /** The name of the schedule of options (paper, fast, or custom when no preset has these values). */
 std::string
 ScheduleName(const RegistrationOptions & options);
+
+/** Adds to a study's settings record (an object) what decides its registrations' results: preset, pyramid, final
+ * step divisor, bins, cubic voxels, voxel size, FWHMs, transform, and the fast preset's refinement, quadrature and
+ * border exclusion when set (so that the records of paper-preset studies stay as they were). */
+void
+AddRegistrationRecord(Json & record, const RegistrationOptions & options);
 
 /** Maps the tool's transform names (euler, versor, similarity, affine) to a check; throws on others. */
 void

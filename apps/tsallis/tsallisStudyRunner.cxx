@@ -3,6 +3,7 @@
  *=========================================================================*/
 #include "tsallisStudyRunner.h"
 
+#include "tsallisErrors.h"
 #include "tsallisFiles.h"
 #include "tsallisText.h"
 
@@ -290,6 +291,40 @@ StudyRunner::FormatDuration(double seconds)
   char            buffer[64];
   std::snprintf(buffer, sizeof(buffer), "%lld:%02lld:%02lld", s / 3600, (s / 60) % 60, s % 60);
   return buffer;
+}
+
+void
+CheckStudyRecord(const std::string & command, const std::string & directory, const std::string & path,
+                 const std::string & record, bool write)
+{
+  if (!std::filesystem::exists(path))
+  {
+    if (write)
+    {
+      WriteTextFile(path, record);
+    }
+    return;
+  }
+  const std::string previous = ReadTextFile(path);
+  if (previous == record)
+  {
+    return;
+  }
+  const auto  a = Split(previous, '\n');
+  const auto  b = Split(record, '\n');
+  std::string difference;
+  for (std::size_t i = 0; i < std::max(a.size(), b.size()); ++i)
+  {
+    const std::string x = i < a.size() ? Trim(a[i]) : "";
+    const std::string y = i < b.size() ? Trim(b[i]) : "";
+    if (x != y)
+    {
+      difference = "recorded " + x + " but now " + y;
+      break;
+    }
+  }
+  throw UsageError(command + ": '" + directory + "' holds a study with other options (" + difference +
+                   "); use another --out or the same options");
 }
 
 } // namespace tsallis
