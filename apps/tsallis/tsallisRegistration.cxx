@@ -52,6 +52,25 @@ MeasureSpecification(const RegistrationOptions & options)
 namespace
 {
 using ScheduleRegistration = itk::MultiResolutionHillClimbingRegistration<InternalImage<3>, InternalImage<3>>;
+
+/** The schedule of options for a registration of RegistrationType's dimension. The options hold the 3D preset's
+ * levels; in 2D, the same levels mean the 2D preset's. */
+template <typename RegistrationType>
+typename RegistrationType::Schedule
+ScheduleFor(const RegistrationOptions & options)
+{
+  const auto & names = RegistrationType::GetPresetScheduleNames();
+  const bool   presetLevels =
+    std::find(names.begin(), names.end(), options.preset) != names.end() &&
+    options.levels == ScheduleRegistration::GetPresetSchedule(options.preset).samplingResolutions;
+  return { options.preset,
+           presetLevels ? RegistrationType::GetPresetSchedule(options.preset).samplingResolutions : options.levels,
+           options.finalStepDivisor,
+           options.voxelSize,
+           options.matchedBorderExclusion,
+           options.finalRefinementDivisor,
+           options.quadratureResolution };
+}
 } // namespace
 
 void
@@ -233,19 +252,7 @@ RegisterImages(const itk::Image<float, VDimension> * fixed, const itk::Image<flo
                                  : options.transform == "affine"     ? Kind::Affine
                                                                      : Kind::Rigid);
   registration->SetInitialTransform(initialTransform);
-  // The options hold the 3D preset's levels; in 2D, the same levels mean the 2D preset's.
-  const auto & names = RegistrationType::GetPresetScheduleNames();
-  const bool   presetLevels =
-    std::find(names.begin(), names.end(), options.preset) != names.end() &&
-    options.levels == ScheduleRegistration::GetPresetSchedule(options.preset).samplingResolutions;
-  registration->SetSchedule(
-    { options.preset,
-      presetLevels ? RegistrationType::GetPresetSchedule(options.preset).samplingResolutions : options.levels,
-      options.finalStepDivisor,
-      options.voxelSize,
-      options.matchedBorderExclusion,
-      options.finalRefinementDivisor,
-      options.quadratureResolution });
+  registration->SetSchedule(ScheduleFor<RegistrationType>(options));
   registration->SetResampleToCubicVoxels(options.resampleToCubicVoxels);
   registration->SetFixedImageFWHM(options.fixedFWHM);
   registration->SetMovingImageFWHM(options.movingFWHM);
