@@ -53,16 +53,15 @@ namespace
 {
 using ScheduleRegistration = itk::MultiResolutionHillClimbingRegistration<InternalImage<3>, InternalImage<3>>;
 
-/** The schedule of options for a registration of RegistrationType's dimension. The options hold the 3D preset's
- * levels; in 2D, the same levels mean the 2D preset's. */
+/** The schedule of options for a registration of RegistrationType's dimension: levels taken from the preset (the
+ * 3D preset's) become the preset's levels for this dimension; levels given explicitly are kept. */
 template <typename RegistrationType>
 typename RegistrationType::Schedule
 ScheduleFor(const RegistrationOptions & options)
 {
   const auto & names = RegistrationType::GetPresetScheduleNames();
   const bool   presetLevels =
-    std::find(names.begin(), names.end(), options.preset) != names.end() &&
-    options.levels == ScheduleRegistration::GetPresetSchedule(options.preset).samplingResolutions;
+    options.levelsFromPreset && std::find(names.begin(), names.end(), options.preset) != names.end();
   return { options.preset,
            presetLevels ? RegistrationType::GetPresetSchedule(options.preset).samplingResolutions : options.levels,
            options.finalStepDivisor,
@@ -127,6 +126,7 @@ ReadScheduleOptions(const ArgumentParser & parser, const std::string & levelsOpt
     parser.IsSet(levelsOption) ? parser.GetDoubleList(levelsOption, 0, 0.0, true) : schedule.samplingResolutions;
   options.finalStepDivisor =
     parser.IsSet("final-step-divisor") ? parser.GetDouble("final-step-divisor", 1.0, 1e9) : schedule.finalStepDivisor;
+  options.levelsFromPreset = !parser.IsSet(levelsOption);
   options.voxelSize = schedule.voxelSize;
   options.matchedBorderExclusion = schedule.matchedBorderExclusion;
   options.finalRefinementDivisor = schedule.finalRefinementDivisor;

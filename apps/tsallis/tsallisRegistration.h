@@ -62,9 +62,11 @@ struct RegistrationOptions
   std::vector<double> levels{ 6.0, 3.0, 1.5 };
   double              finalStepDivisor{ 256.0 };
   bool                resampleToCubicVoxels{ true };
-  /** 0: the finest level. levels, finalStepDivisor and voxelSize are the 3D preset's; a 2D registration whose
-   * levels equal the 3D preset's runs the 2D preset's levels (the fast preset ends at 1.5 mm in 2D, 2 mm in 3D). */
-  double voxelSize{ 0.0 };
+  double              voxelSize{ 0.0 }; ///< 0: the finest level
+  /** Whether levels are the preset's (ReadScheduleOptions without --levels) rather than given: they are the 3D
+   * preset's, and a 2D registration then runs the 2D preset's levels (the fast preset ends at 1.5 mm in 2D, 2 mm
+   * in 3D). Levels given explicitly are always run as given. */
+  bool   levelsFromPreset{ false };
   double matchedBorderExclusion{ 0.0 }; ///< sigmas; the preset's (MultiResolutionHillClimbingRegistration)
   double finalRefinementDivisor{ 0.0 }; ///< 0: no parabolic refinement; the preset's
   bool   quadratureResolution{ false }; ///< the preset's
