@@ -99,6 +99,13 @@ if(TARGET TsallisTool)
   # The capture-range study's random starts as transform files, for other tools (utilities/compare-peers.sh).
   add_executable(TsallisCaptureStarts TsallisCaptureStarts.cxx)
   target_link_libraries(TsallisCaptureStarts PRIVATE TsallisTool ${ITK_LIBRARIES})
+  # Its starts are the capture-range study's own (a 2-registration study on a phantom), and bad input is refused.
+  if(TARGET tsallis)
+    add_test(NAME tsallis.capture-starts.same-as-the-study
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/CheckCaptureStarts.sh $<TARGET_FILE:tsallis>
+              $<TARGET_FILE:TsallisCaptureStarts> ${CMAKE_CURRENT_BINARY_DIR}/capture-starts)
+    set_tests_properties(tsallis.capture-starts.same-as-the-study PROPERTIES LABELS tool TIMEOUT 300)
+  endif()
 endif()
 
 # The tool's error contract, end to end: each test runs the built tsallis binary once on a bad command line or bad
