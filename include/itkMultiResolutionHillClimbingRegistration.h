@@ -38,11 +38,11 @@ namespace itk
  *    modified):
  *    - optional resolution matching (only when both FixedImageFWHM and MovingImageFWHM are positive): along every
  *      image axis d the effective resolution of an image is \f$e_d = \max(\mathrm{FWHM}, s_d)\f$ (a voxel cannot
- *      resolve less than its size; \f$\sqrt{\mathrm{FWHM}^2 + s_d^2}\f$ with QuadratureResolution), the target is the
- * broader of the two, \f$t_d = \max(e^F_d, e^M_d)\f$, and each image is blurred by
- * GaussianResolutionMatchingImageFilter from \f$e_d\f$ to \f$t_d\f$ (so only the sharper modality is blurred, e.g. the
- * MR to the PET's 8.5 mm). The per-axis rule assumes the two images' axes are roughly parallel, as they are for
- * scanners' axial volumes;
+ *      resolve less than its size; \f$\sqrt{\mathrm{FWHM}^2 + s_d^2}\f$ with QuadratureResolution), the target
+ *      is the broader of the two, \f$t_d = \max(e^F_d, e^M_d)\f$, and each image is blurred by
+ *      GaussianResolutionMatchingImageFilter from \f$e_d\f$ to \f$t_d\f$ (so only the sharper modality is
+ *      blurred, e.g. the MR to the PET's 8.5 mm). The per-axis rule assumes the two images' axes are roughly
+ *      parallel, as they are for scanners' axial volumes;
  *    - resampling to cubic voxels of size \f$v\f$ (VoxelSize, by default the finest sampling resolution) with
  *      ResampleToCubicVoxelsImageFilter (trilinear when upsampling, Gaussian blur before downsampling).
  * -# The starting estimate: the given InitialTransform copied into the optimised transform, or, without one, the

@@ -59,16 +59,31 @@ template <typename RegistrationType>
 typename RegistrationType::Schedule
 ScheduleFor(const RegistrationOptions & options)
 {
-  const auto & names = RegistrationType::GetPresetScheduleNames();
-  const bool   presetLevels =
-    options.levelsFromPreset && std::find(names.begin(), names.end(), options.preset) != names.end();
-  return { options.preset,
-           presetLevels ? RegistrationType::GetPresetSchedule(options.preset).samplingResolutions : options.levels,
-           options.finalStepDivisor,
-           options.voxelSize,
-           options.matchedBorderExclusion,
-           options.finalRefinementDivisor,
-           options.quadratureResolution };
+  typename RegistrationType::Schedule schedule{ options.preset,
+                                                options.levels,
+                                                options.finalStepDivisor,
+                                                options.voxelSize,
+                                                options.matchedBorderExclusion,
+                                                options.finalRefinementDivisor,
+                                                options.quadratureResolution };
+  const auto &                        names = RegistrationType::GetPresetScheduleNames();
+  if (options.levelsFromPreset && std::find(names.begin(), names.end(), options.preset) != names.end())
+  {
+    schedule.samplingResolutions = RegistrationType::GetPresetSchedule(options.preset).samplingResolutions;
+  }
+  return schedule;
+}
+
+/** Levels as the tool prints and records them: "6,3,1.5". */
+std::string
+JoinLevels(const std::vector<double> & levels)
+{
+  std::string text;
+  for (std::size_t l = 0; l < levels.size(); ++l)
+  {
+    text += (l ? "," : "") + Json::FormatNumber(levels[l]);
+  }
+  return text;
 }
 } // namespace
 
@@ -79,20 +94,11 @@ AddScheduleOptions(ArgumentParser & parser, const std::string & levelsOption)
   for (const auto & name : ScheduleRegistration::GetPresetScheduleNames())
   {
     const auto  schedule = ScheduleRegistration::GetPresetSchedule(name);
-    std::string levels;
-    for (double l : schedule.samplingResolutions)
-    {
-      levels += (levels.empty() ? "" : ",") + Json::FormatNumber(l);
-    }
-    const auto schedule2D = itk::MultiResolutionHillClimbingRegistration<InternalImage<2>>::GetPresetSchedule(name);
+    std::string levels = JoinLevels(schedule.samplingResolutions);
+    const auto  schedule2D = itk::MultiResolutionHillClimbingRegistration<InternalImage<2>>::GetPresetSchedule(name);
     if (schedule2D.samplingResolutions != schedule.samplingResolutions)
     {
-      levels += " (2D: " + Json::FormatNumber(schedule2D.samplingResolutions.front());
-      for (std::size_t l = 1; l < schedule2D.samplingResolutions.size(); ++l)
-      {
-        levels += "," + Json::FormatNumber(schedule2D.samplingResolutions[l]);
-      }
-      levels += ")";
+      levels += " (2D: " + JoinLevels(schedule2D.samplingResolutions) + ")";
     }
     presets += (presets.empty() ? "" : "; ") + name + ": levels " + levels + " mm, final step finest/" +
                Json::FormatNumber(schedule.finalStepDivisor) + " mm";
@@ -136,25 +142,14 @@ ReadScheduleOptions(const ArgumentParser & parser, const std::string & levelsOpt
 std::string
 ScheduleName(const RegistrationOptions & options)
 {
-  return ScheduleRegistration::GetPresetScheduleName({ "",
-                                                       options.levels,
-                                                       options.finalStepDivisor,
-                                                       options.voxelSize,
-                                                       options.matchedBorderExclusion,
-                                                       options.finalRefinementDivisor,
-                                                       options.quadratureResolution });
+  return ScheduleRegistration::GetPresetScheduleName(ScheduleFor<ScheduleRegistration>(options));
 }
 
 void
 AddRegistrationRecord(Json & record, const RegistrationOptions & options)
 {
-  std::string pyramid;
-  for (std::size_t l = 0; l < options.levels.size(); ++l)
-  {
-    pyramid += (l ? "," : "") + Json::FormatNumber(options.levels[l]);
-  }
   record.Set("preset", ScheduleName(options))
-    .Set("pyramid", pyramid)
+    .Set("pyramid", JoinLevels(options.levels))
     .Set("final_step_divisor", Json::FormatNumber(options.finalStepDivisor))
     .Set("bins", options.bins)
     .Set("cubic_voxels", options.resampleToCubicVoxels)

@@ -295,14 +295,11 @@ StudyRunner::FormatDuration(double seconds)
 
 void
 CheckStudyRecord(const std::string & command, const std::string & directory, const std::string & path,
-                 const std::string & record, bool write)
+                 const std::string & record)
 {
   if (!std::filesystem::exists(path))
   {
-    if (write)
-    {
-      WriteTextFile(path, record);
-    }
+    WriteTextFile(path, record);
     return;
   }
   const std::string previous = ReadTextFile(path);

@@ -173,12 +173,12 @@ private:
 };
 
 /** A study directory's settings record: rows may only be resumed with the settings that made them. When the file
- * at path does not exist it is written (unless write is false); when it holds record, nothing happens; otherwise
+ * at path does not exist it is written; when it holds record, nothing happens; otherwise
  * UsageError "<command>: '<directory>' holds a study with other options (recorded X but now Y); use another --out
  * or the same options", X and Y being the first line that differs. The file is never changed then. */
 void
 CheckStudyRecord(const std::string & command, const std::string & directory, const std::string & path,
-                 const std::string & record, bool write = true);
+                 const std::string & record);
 
 } // namespace tsallis
 
