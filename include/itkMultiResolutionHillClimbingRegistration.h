@@ -226,6 +226,22 @@ public:
   Schedule
   GetSchedule() const;
 
+  /** Sets the schedule of the named preset, SetSchedule(GetPresetSchedule(name)), for callers that choose a preset
+   * by name (Python, command lines). Throws itk::ExceptionObject for a name GetPresetScheduleNames() lacks, and
+   * then changes nothing. */
+  void
+  SetPresetSchedule(const std::string & name)
+  {
+    this->SetSchedule(GetPresetSchedule(name));
+  }
+
+  /** The name of the preset the current schedule equals, or "custom" (GetSchedule().name). */
+  std::string
+  GetScheduleName() const
+  {
+    return this->GetSchedule().name;
+  }
+
   /** Sampling resolutions of the pyramid, coarsest first, in mm; positive and non-increasing. Default 6, 3, 1.5. */
   void
   SetSamplingResolutions(const std::vector<double> & resolutions);

@@ -982,6 +982,18 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
   EXPECT_EQ(registration->GetSchedule().name, "fast");
   registration->SetFinalStepDivisor(64.0);
   EXPECT_EQ(registration->GetSchedule().name, "custom");
+  EXPECT_EQ(registration->GetScheduleName(), "custom");
+  // By name: the same schedule as SetSchedule(); an unknown name throws and changes nothing.
+  registration->SetPresetSchedule("paper");
+  EXPECT_EQ(registration->GetScheduleName(), "paper");
+  EXPECT_EQ(registration->GetSamplingResolutions(), paper.samplingResolutions);
+  registration->SetPresetSchedule("fast");
+  EXPECT_EQ(registration->GetScheduleName(), "fast");
+  EXPECT_EQ(registration->GetFinalStepDivisor(), 32.0);
+  EXPECT_EQ(registration->GetFinalRefinementDivisor(), 4.0);
+  EXPECT_THROW(registration->SetPresetSchedule("quick"), itk::ExceptionObject);
+  EXPECT_EQ(registration->GetScheduleName(), "fast");
+  registration->SetFinalStepDivisor(64.0);
   auto bad = fast;
   bad.finalStepDivisor = 0.5;
   EXPECT_THROW(registration->SetSchedule(bad), itk::ExceptionObject);
