@@ -309,13 +309,20 @@ private:
   ComputeIntensityRange(const ImageBase<FixedImageDimension> * image, const void * buffer, bool isFixed,
                         double & minimum, double & maximum) const;
 
+  /** The affine map x -> A x + t of a transform, in physical coordinates. (A struct rather than array references
+   * in the signatures below, which SWIG cannot parse.) */
+  struct AffineMap
+  {
+    double A[Dimension][Dimension]{};
+    double t[Dimension]{};
+  };
+
   bool
-  IsFixedGridAligned(const double (&A)[Dimension][Dimension], const double (&t)[Dimension]) const;
+  IsFixedGridAligned(const AffineMap & fixedMap) const;
 
   void
-  PrepareFastPath(SamplingGeometry & geometry, const double (&movingA)[Dimension][Dimension],
-                  const double (&movingT)[Dimension], const double (&fixedA)[Dimension][Dimension],
-                  const double (&fixedT)[Dimension], bool needJacobian) const;
+  PrepareFastPath(SamplingGeometry & geometry, const AffineMap & movingMap, const AffineMap & fixedMap,
+                  bool needJacobian) const;
 
   /** Clips a row; false when no sample of it can lie in the overlap. */
   bool

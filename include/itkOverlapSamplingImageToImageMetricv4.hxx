@@ -445,9 +445,11 @@ itkOverlapSamplingClass::VerifyInitialized() const
 }
 
 itkOverlapSamplingTemplate bool
-itkOverlapSamplingClass::IsFixedGridAligned(const double (&A)[Dimension][Dimension], const double (&t)[Dimension]) const
+itkOverlapSamplingClass::IsFixedGridAligned(const AffineMap & fixedMap) const
 {
   constexpr unsigned int   D = Dimension;
+  const auto &             A = fixedMap.A;
+  const auto &             t = fixedMap.t;
   const VirtualImageType * virtualImage = this->m_VirtualImage.GetPointer();
   const FixedImageType *   fixedImage = this->m_FixedImage.GetPointer();
   for (unsigned int i = 0; i < D; ++i)
@@ -501,27 +503,25 @@ itkOverlapSamplingClass::PrepareSampling(SamplingGeometry & g, bool needJacobian
 
   // The fast path: a dense virtual domain, no masks, affine moving and fixed transforms, and fixed values on the
   // fixed grid or interpolated linearly (as the default fixed interpolator does).
-  double movingA[D][D];
-  double movingT[D];
-  double fixedA[D][D];
-  double fixedT[D];
+  AffineMap movingMap;
+  AffineMap fixedMap;
   g.fast = !this->m_UseSampledPointSet && !this->m_FixedImageMask && !this->m_MovingImageMask &&
            TsallisMetricDetail::GetAffineMap<TInternalComputationValueType, D>(
-             this->m_MovingTransform.GetPointer(), movingA, movingT) &&
+             this->m_MovingTransform.GetPointer(), movingMap.A, movingMap.t) &&
            TsallisMetricDetail::GetAffineMap<TInternalComputationValueType, D>(
-             this->m_FixedTransform.GetPointer(), fixedA, fixedT);
+             this->m_FixedTransform.GetPointer(), fixedMap.A, fixedMap.t);
   if (g.fast)
   {
     using FixedLinearInterpolatorType =
       LinearInterpolateImageFunction<FixedImageType, typename Superclass::CoordinateRepresentationType>;
-    g.fixedAligned = IsFixedGridAligned(fixedA, fixedT);
+    g.fixedAligned = IsFixedGridAligned(fixedMap);
     g.fast = g.fixedAligned ||
              dynamic_cast<const FixedLinearInterpolatorType *>(this->m_FixedInterpolator.GetPointer()) != nullptr;
   }
   m_UsedFastPath = g.fast;
   if (g.fast)
   {
-    PrepareFastPath(g, movingA, movingT, fixedA, fixedT, needJacobian);
+    PrepareFastPath(g, movingMap, fixedMap, needJacobian);
   }
 
   g.numberOfSamples =
@@ -536,10 +536,8 @@ itkOverlapSamplingClass::PrepareSampling(SamplingGeometry & g, bool needJacobian
 }
 
 itkOverlapSamplingTemplate void
-itkOverlapSamplingClass::PrepareFastPath(SamplingGeometry & g, const double (&movingA)[Dimension][Dimension],
-                                         const double (&movingT)[Dimension],
-                                         const double (&fixedA)[Dimension][Dimension],
-                                         const double (&fixedT)[Dimension], bool needJacobian) const
+itkOverlapSamplingClass::PrepareFastPath(SamplingGeometry & g, const AffineMap & movingMap, const AffineMap & fixedMap,
+                                         bool needJacobian) const
 {
   constexpr unsigned int D = Dimension;
   const FixedImageType * fixed = this->m_FixedImage.GetPointer();
@@ -604,8 +602,9 @@ itkOverlapSamplingClass::PrepareFastPath(SamplingGeometry & g, const double (&mo
       k0[k] = sum - static_cast<double>(start[k]);
     }
   };
-  indexMap(movingA, movingT, g.movingPhysicalToIndex, this->m_MovingImage->GetOrigin(), g.movingStart, g.K, g.k0);
-  indexMap(fixedA, fixedT, fixedPhysicalToIndex, fixed->GetOrigin(), g.fixedStart, g.KF, g.kf0);
+  indexMap(
+    movingMap.A, movingMap.t, g.movingPhysicalToIndex, this->m_MovingImage->GetOrigin(), g.movingStart, g.K, g.k0);
+  indexMap(fixedMap.A, fixedMap.t, fixedPhysicalToIndex, fixed->GetOrigin(), g.fixedStart, g.KF, g.kf0);
 
   // Edge handling of the moving interpolant.
   g.movingAtLeastTwo = true;
