@@ -22,6 +22,7 @@
 #include "itkImageRegistrationMethodv4.h"
 #include "itkImageToImageMetricv4.h"
 #include "itkMatrixOffsetTransformBase.h"
+#include "itkMultiResolutionHillClimbingRegistrationEnums.h"
 #include "itkObject.h"
 
 #include <string>
@@ -123,14 +124,8 @@ public:
     ImageRegistrationMethodv4<InternalImageType, InternalImageType, TransformType, InternalImageType>;
   using ParametersType = typename TransformType::ParametersType;
 
-  /** The transforms SetTransformKind() creates. */
-  enum class TransformKind : uint8_t
-  {
-    Rigid,       ///< Euler3DTransform (3D), Euler2DTransform (2D)
-    VersorRigid, ///< VersorRigid3DTransform (3D), Rigid2DTransform (2D)
-    Similarity,  ///< Similarity3DTransform, Similarity2DTransform
-    Affine       ///< AffineTransform
-  };
+  /** The transforms SetTransformKind() creates (see MultiResolutionHillClimbingRegistrationEnums). */
+  using TransformKind = MultiResolutionHillClimbingRegistrationEnums::TransformKind;
 
   /** What happened at one level of the pyramid. */
   struct LevelReport

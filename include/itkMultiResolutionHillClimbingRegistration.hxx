@@ -626,7 +626,7 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::PrintSelf(st
   os << indent << "Metric: " << m_Metric.GetPointer() << std::endl;
   os << indent << "Optimizer: " << m_Optimizer.GetPointer() << std::endl;
   os << indent << "Transform: " << m_Transform.GetPointer() << std::endl;
-  os << indent << "TransformKind: " << static_cast<int>(m_TransformKind) << std::endl;
+  os << indent << "TransformKind: " << m_TransformKind << std::endl;
   os << indent << "InitialTransform: " << m_InitialTransform.GetPointer() << std::endl;
   os << indent << "SamplingResolutions:";
   for (double r : m_SamplingResolutions)

@@ -4,6 +4,7 @@ set(TsallisRegistration_SRCS
   itkTsallisNearestBinKernel.cxx
   itkHalfCircleOverlapModel.cxx
   itkTsallisMetricv4Enums.cxx
+  itkMultiResolutionHillClimbingRegistrationEnums.cxx
   )
 
 # The AVX2 nearest-bin kernel must round exactly as the scalar kernel: no contraction of a * b + c into a fused

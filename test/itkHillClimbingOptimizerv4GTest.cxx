@@ -993,6 +993,19 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
   EXPECT_EQ(registration->GetFinalRefinementDivisor(), 4.0);
   EXPECT_THROW(registration->SetPresetSchedule("quick"), itk::ExceptionObject);
   EXPECT_EQ(registration->GetScheduleName(), "fast");
+  // The transform kinds (a namespace-scope enum, as ITK's are, so that Python sees them) print their names.
+  EXPECT_EQ(registration->GetTransformKind(), RegistrationType::TransformKind::Rigid);
+  for (const auto kind : { itk::MultiResolutionHillClimbingRegistrationEnums::TransformKind::Rigid,
+                           itk::MultiResolutionHillClimbingRegistrationEnums::TransformKind::VersorRigid,
+                           itk::MultiResolutionHillClimbingRegistrationEnums::TransformKind::Similarity,
+                           itk::MultiResolutionHillClimbingRegistrationEnums::TransformKind::Affine })
+  {
+    registration->SetTransformKind(kind);
+    EXPECT_EQ(registration->GetTransformKind(), kind);
+  }
+  std::ostringstream kindName;
+  kindName << RegistrationType::TransformKind::Similarity;
+  EXPECT_EQ(kindName.str(), "itk::MultiResolutionHillClimbingRegistrationEnums::TransformKind::Similarity");
   registration->SetFinalStepDivisor(64.0);
   auto bad = fast;
   bad.finalStepDivisor = 0.5;
