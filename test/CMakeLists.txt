@@ -264,3 +264,15 @@ if(TARGET tsallis)
             ${CMAKE_CURRENT_BINARY_DIR}/slurm-job-array)
   set_tests_properties(tsallis.slurm.job-array PROPERTIES LABELS tool TIMEOUT 900 SKIP_RETURN_CODE 77)
 endif()
+
+# The Python tests (wrapping/test/) need an ITK built with Python wrapping and this module, which Debian's ITK is
+# not and CI does not build (utilities/build-itk-python.sh takes hours). In a standalone build they run as one
+# CTest test, label Python, against the wrapped build given here; with none given the test says so and is skipped.
+# (Inside a wrapped ITK build, wrapping/test/ registers them itself, one test per file.)
+if(NOT COMMAND creategoogletestdriver)
+  set(TsallisRegistration_PYTHON_ITK_BUILD "" CACHE PATH
+      "An ITK build with Python wrapping and Module_TsallisRegistration=ON (WORK_DIR/itk-build of utilities/build-itk-python.sh) for the tests labelled Python; empty: they are skipped")
+  add_test(NAME TsallisRegistration.python
+    COMMAND bash ${PROJECT_SOURCE_DIR}/wrapping/test/run-python-tests.sh "${TsallisRegistration_PYTHON_ITK_BUILD}")
+  set_tests_properties(TsallisRegistration.python PROPERTIES LABELS Python TIMEOUT 1800 SKIP_RETURN_CODE 77)
+endif()

@@ -11,11 +11,14 @@
 #
 # What it builds: Debian's ITK 5.2.1 source (apt-get source insighttoolkit5, which needs a deb-src line), shared
 # libraries, Release, ITK_WRAP_PYTHON=ON with Debian's CastXML and SWIG, float (and unsigned char, needed by
-# ITK's own IO wrapping) pixels, dimensions 2 and 3, only the modules this module and its Python tests need.
-# Changes made to ITK 5.2.1's source:
+# ITK's own IO wrapping) pixels, dimensions 2 and 3, only the modules this module and its Python tests need
+# (with ITKBridgeNumPy, for itk.image_view_from_array). Changes made to ITK 5.2.1's source:
 #   - CastXML parses with the configured C++ standard (5.2.1 hard-codes C++11; this module is C++17), emulating
 #     g++ without sized deallocation (which CastXML 0.5.1 cannot parse in libstdc++ 12);
-#   - itk/support/types.py uses numpy.bool_ instead of numpy.bool, which numpy 1.24 removed.
+#   - itk/support/types.py uses numpy.bool_ instead of numpy.bool, which numpy 1.24 removed;
+#   - the Python modules are linked without link-time optimisation (hours of linking on 2 cores).
+# ITK 5.2.1 with Debian's SWIG 4.1 prints two harmless lines at import ("ios_base_sync_with_stdio not found in
+# module ITKPyBase ..."): SWIG 4.1 no longer flattens static methods, which 5.2.1's loader still looks for.
 # Needs the Debian packages castxml swig python3-dev python3-numpy python3-pytest dpkg-dev (installed if missing).
 set -euo pipefail
 
@@ -38,6 +41,13 @@ PYTHON=/usr/bin/python3
 mkdir -p "$WORK/logs"
 
 stamp() { echo "$(date -u +%Y-%m-%dT%H:%M:%SZ) $(date +%s) $*" >>"$WORK/timings.log"; }
+# A run ended by a signal (a session stopped, Ctrl-C) says so, so that its time is known.
+trap 'stamp "stopped by a signal"; exit 143' TERM INT HUP
+# The time of the stages so far, summed over all runs: each "start" line counts until the next line.
+summed_time() {
+  awk '{ if (t) s += $2 - t; t = ($0 ~ / start/) ? $2 : 0 }
+       END { printf "%d h %02d min", s / 3600, (s % 3600) / 60 }' "$WORK/timings.log"
+}
 
 # 0. Packages.
 packages=(castxml swig python3-dev python3-numpy python3-pytest dpkg-dev ccache)
@@ -93,13 +103,32 @@ grep -q 'np.bool_)' "$typesPy"
 mkdir -p "$ITK_SRC/Modules/External"
 ln -sfn "$MODULE" "$ITK_SRC/Modules/External/TsallisRegistration"
 
-# 2. Configure (once; later builds re-run CMake by themselves when a CMake file changed).
-if [ ! -f "$BUILD/CMakeCache.txt" ] || ! grep -q '^Module_TsallisRegistration:BOOL=ON' "$BUILD/CMakeCache.txt"; then
-  modules=()
-  for m in $(sed -n '/^ *DEPENDS/,/TEST_DEPENDS/p' "$MODULE/itk-module.cmake" | grep -o 'ITK[A-Za-z0-9]*') \
-    ITKIOImageBase ITKIOPNG ITKIOMeta ITKIONIFTI; do
-    modules+=("-DModule_$m=ON")
+# 2. Configure (once; later builds re-run CMake by themselves when a CMake file changed). The modules: this
+# module's dependencies, the image formats its tests read, and ITKBridgeNumPy (itk.image_view_from_array,
+# itk.array_from_matrix).
+modules=()
+for m in $(sed -n '/^ *DEPENDS/,/TEST_DEPENDS/p' "$MODULE/itk-module.cmake" | grep -o 'ITK[A-Za-z0-9]*') \
+  ITKIOImageBase ITKIOPNG ITKIOMeta ITKIONIFTI ITKBridgeNumPy; do
+  modules+=("-DModule_$m=ON")
+done
+if [ -f "$BUILD/CMakeCache.txt" ] && grep -q '^Module_TsallisRegistration:BOOL=ON' "$BUILD/CMakeCache.txt"; then
+  # A build configured by an older version of this script: add the modules it lacks (configure again).
+  missing=()
+  for flag in "${modules[@]}"; do
+    m=${flag#-DModule_}
+    m=${m%=ON}
+    grep -q "^Module_$m:BOOL=ON" "$BUILD/CMakeCache.txt" || missing+=("$flag")
   done
+  if [ ${#missing[@]} -gt 0 ]; then
+    stamp "reconfigure start (modules added: ${missing[*]})"
+    cmake "$BUILD" "${missing[@]}" >>"$WORK/logs/configure.log" 2>&1 || {
+      echo "$0: configuring ITK failed, see $WORK/logs/configure.log" >&2
+      exit 1
+    }
+    stamp "reconfigure end"
+  fi
+fi
+if [ ! -f "$BUILD/CMakeCache.txt" ] || ! grep -q '^Module_TsallisRegistration:BOOL=ON' "$BUILD/CMakeCache.txt"; then
   system=()
   for lib in GDCM ZLIB PNG TIFF JPEG EXPAT EIGEN DOUBLECONVERSION; do
     system+=("-DITK_USE_SYSTEM_$lib=ON")
@@ -148,9 +177,12 @@ stamp "build end"
 
 # 4. The module's Python tests, registered with CTest in the wrapped build.
 stamp "test start"
-ctest --test-dir "$BUILD/Modules/External/TsallisRegistration/wrapping" --output-on-failure -j "$JOBS" |
+set +e # a failing test must still reach the lines below
+ctest --test-dir "$BUILD/Wrapping/Modules/TsallisRegistration/test" --output-on-failure -j "$JOBS" |
   tee "$WORK/logs/python-tests.log"
 status=${PIPESTATUS[0]}
+set -e
 stamp "test end status=$status"
+echo "$0: stage time summed over the runs in $WORK/timings.log: $(summed_time)"
 echo "$0: Python: PYTHONPATH=$BUILD/Wrapping/Generators/Python $PYTHON -c 'import itk'"
 exit "$status"

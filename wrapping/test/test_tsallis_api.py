@@ -61,6 +61,12 @@ def test_hill_climbing_optimizer_steps_round_trip():
         assert optimizer.GetStepReductionFactor() == 0.25
         optimizer.SetMaximumNumberOfMetricEvaluations(1234)
         assert optimizer.GetMaximumNumberOfMetricEvaluations() == 1234
+        assert optimizer.GetParabolicRefinementStep() == 0.0
+        optimizer.SetParabolicRefinementStep(0.5)
+        assert optimizer.GetParabolicRefinementStep() == 0.5
+        assert not optimizer.GetReuseMetricValues()
+        optimizer.ReuseMetricValuesOn()
+        assert optimizer.GetReuseMetricValues()
         assert isinstance(optimizer, itk.ObjectToObjectOptimizerBaseTemplate[itk.D])
 
 
@@ -85,7 +91,21 @@ def test_preprocessing_filters_round_trip(d):
 def test_multi_resolution_registration_options_round_trip(d):
     registration_type = itk.MultiResolutionHillClimbingRegistration[image(d), image(d)]
     registration = registration_type.New()
+    assert registration.GetScheduleName() == "paper"
     assert tuple(registration.GetSamplingResolutions()) == (6.0, 3.0, 1.5)
+    # A preset by name: the fast one's six settings, and an unknown name raises and changes nothing.
+    registration.SetPresetSchedule("fast")
+    assert registration.GetScheduleName() == "fast"
+    assert tuple(registration.GetSamplingResolutions()) == ((4.0, 1.5) if d == 2 else (4.0, 2.0))
+    assert registration.GetFinalStepDivisor() == 32.0
+    assert registration.GetMatchedBorderExclusion() == 5.0
+    assert registration.GetFinalRefinementDivisor() == 4.0
+    assert registration.GetQuadratureResolution()
+    with pytest.raises(RuntimeError, match="Unknown schedule preset 'quick'"):
+        registration.SetPresetSchedule("quick")
+    assert registration.GetScheduleName() == "fast"
+    registration.SetPresetSchedule("paper")
+    assert not registration.GetQuadratureResolution()
     registration.SetSamplingResolutions([8.0, 4.0, 2.0, 1.0])
     assert tuple(registration.GetSamplingResolutions()) == (8.0, 4.0, 2.0, 1.0)
     assert registration.GetFinalStepDivisor() == 256.0
@@ -98,8 +118,11 @@ def test_multi_resolution_registration_options_round_trip(d):
     registration.SetFixedImageFWHM(1.0)
     registration.SetMovingImageFWHM(8.5)
     assert (registration.GetFixedImageFWHM(), registration.GetMovingImageFWHM()) == (1.0, 8.5)
-    registration.SetTransformKind(registration_type.TransformKind_Similarity)
-    assert registration.GetTransformKind() == registration_type.TransformKind_Similarity
+    kinds = itk.MultiResolutionHillClimbingRegistrationEnums
+    assert registration.GetTransformKind() == kinds.TransformKind_Rigid
+    for kind in (kinds.TransformKind_Similarity, kinds.TransformKind_Affine, kinds.TransformKind_VersorRigid):
+        registration.SetTransformKind(kind)
+        assert registration.GetTransformKind() == kind
     metric = itk.NormalizedTsallisMutualInformationImageToImageMetricv4[image(d), image(d)].New()
     registration.SetMetric(metric)
     assert registration.GetMetric().GetNameOfClass() == "NormalizedTsallisMutualInformationImageToImageMetricv4"

@@ -1,9 +1,12 @@
 """Registrations from Python of ITK's T1 / PD pair, checked against the Software Guide's transform."""
 import math
+import os
+import subprocess
+import sys
 
 import itk
 
-from conftest import F2, centre, check_against_truth, vector2
+from conftest import F2, FIXED_NAME, MOVING_NAME, centre, check_against_truth, data_file, vector2
 
 
 def test_image_registration_method_v4_with_nmit_and_hill_climbing(classic_pair):
@@ -38,14 +41,13 @@ def test_image_registration_method_v4_with_nmit_and_hill_climbing(classic_pair):
     registration.SetOptimizer(optimizer)
     registration.SetInitialTransform(transform)
     registration.InPlaceOn()
-    shrink = itk.Array[itk.UL](3)
-    sigmas = itk.Array[itk.D](3)
-    for level, (factor, sigma) in enumerate(((4, 2.0), (2, 1.0), (1, 0.0))):
-        shrink.SetElement(level, factor)
-        sigmas.SetElement(level, sigma)
+    # Python lists, as in ITK's own Python examples: ITK 5.2's wrapping turns an itk.Array passed here into an
+    # empty array, and ImageRegistrationMethodv4 then reads past its end.
     registration.SetNumberOfLevels(3)
-    registration.SetShrinkFactorsPerLevel(shrink)
-    registration.SetSmoothingSigmasPerLevel(sigmas)
+    registration.SetShrinkFactorsPerLevel([4, 2, 1])
+    registration.SetSmoothingSigmasPerLevel([2.0, 1.0, 0.0])
+    sigmas = registration.GetSmoothingSigmasPerLevel()
+    assert [sigmas[k] for k in range(sigmas.Size())] == [2.0, 1.0, 0.0]
     registration.Update()
 
     print(f"{optimizer.GetNumberOfMetricEvaluations()} evaluations at the last level, "
@@ -66,3 +68,47 @@ def test_multi_resolution_hill_climbing_registration(classic_pair):
     print(f"{registration.GetNumberOfMetricEvaluations()} evaluations, NMI {-registration.GetFinalMetricValue():.6f}")
     check_against_truth(fixed, registration.GetOutputTransform())
     assert registration.GetNumberOfMetricEvaluations() > 0
+
+
+def test_multi_resolution_hill_climbing_registration_fast_preset(classic_pair):
+    """The paper's and the fast preset, chosen by name, both recover the truth."""
+    fixed, moving = classic_pair
+    for preset in ("paper", "fast"):
+        registration = itk.MultiResolutionHillClimbingRegistration[F2, F2].New()
+        registration.SetFixedImage(fixed)
+        registration.SetMovingImage(moving)
+        registration.SetMetric(itk.NormalizedTsallisMutualInformationImageToImageMetricv4[F2, F2].New())
+        registration.SetPresetSchedule(preset)
+        registration.Update()
+        assert registration.GetScheduleName() == preset
+        print(f"{preset}: {registration.GetNumberOfMetricEvaluations()} evaluations")
+        check_against_truth(fixed, registration.GetOutputTransform())
+
+
+def test_readme_example_script(classic_pair, tmp_path):
+    """examples/RegisterWithTsallisMetric.py, the README's script: its printed transform is the truth and it writes
+    the resampled image on the fixed grid; a bad q ends it with the module's message and a non-zero exit."""
+    fixed, _ = classic_pair
+    script = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "RegisterWithTsallisMetric.py")
+    output = tmp_path / "registered.mha"
+    run = subprocess.run([sys.executable, script, data_file(FIXED_NAME), data_file(MOVING_NAME), str(output), "1",
+                          "fast"], capture_output=True, text=True, timeout=600)
+    print(run.stdout, run.stderr)
+    assert run.returncode == 0
+    lines = dict(line.split(" ", 1) for line in run.stdout.splitlines() if line.startswith(("parameters", "centre")))
+    parameters = [float(v) for v in lines["parameters"].split()]
+    centre_point = [float(v) for v in lines["centre"].split()]
+    transform = itk.Euler2DTransform[itk.D].New()
+    point = itk.Point[itk.D, 2]()
+    point[0], point[1] = centre_point
+    transform.SetCenter(point)
+    transform.SetAngle(parameters[0])
+    transform.SetTranslation(vector2(parameters[1], parameters[2]))
+    check_against_truth(fixed, transform)
+    written = itk.imread(str(output))
+    assert tuple(itk.size(written)) == tuple(itk.size(fixed))
+
+    bad = subprocess.run([sys.executable, script, data_file(FIXED_NAME), data_file(MOVING_NAME), str(output), "0"],
+                         capture_output=True, text=True, timeout=600)
+    assert bad.returncode != 0
+    assert "entropic index q must be a finite number greater than 0" in bad.stderr

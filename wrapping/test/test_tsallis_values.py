@@ -62,8 +62,8 @@ def test_numpy_images_give_the_closed_form():
     levels, so both images have the same 64-bin histogram and the joint histogram is diagonal: at identity
     NMI = 2, Shannon MI = H, and the pseudo-additive MI_q = S_q + (1 - q) S_q^2, with H and S_q computed here."""
     y, x = np.mgrid[0:80, 0:96]
-    levels = np.floor(31.5 * (1.0 + np.sin(x / 7.0) * np.cos(y / 11.0))).astype(np.float32)
-    assert levels.min() == 0 and levels.max() == 63
+    levels = np.clip(np.floor(32.0 * (1.0 + np.sin(x / 7.0) * np.cos(y / 11.0))), 0, 63).astype(np.float32)
+    assert levels.min() == 0 and levels.max() == 63 and len(np.unique(levels)) == 64
     fixed_array = np.ascontiguousarray(levels)
     moving_array = np.ascontiguousarray(2.0 * levels + 10.0).astype(np.float32)
     fixed = itk.image_view_from_array(fixed_array)
