@@ -9,7 +9,8 @@
 # The registrations (all with `tsallis register`, single-threaded so that the run is the same on any machine):
 #   - the README's main job: phantom seed 1, CT -> MR, nmi;
 #   - held-out-style pairs: phantom seed 2, CT -> MR and PET -> MR (resolution matching mr / pet), nmi;
-#   - ITK's 2D T1 / PD pair (10 degrees, (13.1, 15.9) mm) with each measure: mi nmi ecc mit:0.9 nmit:1.2 ncc mattes.
+#   - ITK's 2D T1 / PD pair (10 degrees, (13.1, 15.9) mm) with each measure: mi nmi ecc mit:0.9 nmit:1.2 ncc mattes;
+#   - the fast preset (--preset fast) on the seed-2 CT and PET pairs and on the 2D pair with nmi.
 # OUT_DIR receives one .tfm and one .json per registration, and the phantoms. Nothing else is written.
 set -euo pipefail
 
@@ -72,4 +73,11 @@ for metric in mi nmi ecc mit:0.9 nmit:1.2 ncc mattes; do
   register "pair2d-${metric/:/-q}" --fixed "$data/BrainT1SliceBorder20.png" \
     --moving "$data/BrainProtonDensitySliceR10X13Y17.png" --metric "$metric"
 done
+# The fast preset (parabolic refinement, quadrature resolution, border exclusion) on the 3D pairs and the 2D pair.
+register fast-seed2-ct-nmi --preset fast --fixed "$out/phantom2/mr.nii.gz" --moving "$out/phantom2/ct.nii.gz" \
+  --metric nmi --truth "$out/phantom2/ct_truth.tfm"
+register fast-seed2-pet-nmi --preset fast --fixed "$out/phantom2/mr.nii.gz" --moving "$out/phantom2/pet.nii.gz" \
+  --metric nmi --fixed-fwhm mr --moving-fwhm pet --truth "$out/phantom2/pet_truth.tfm"
+register fast-pair2d-nmi --preset fast --fixed "$data/BrainT1SliceBorder20.png" \
+  --moving "$data/BrainProtonDensitySliceR10X13Y17.png" --metric nmi
 echo "recorded in $out"
