@@ -265,6 +265,28 @@ protected:
   std::string
   RefineParabolically(ParametersType & position, const ParametersType & unitIncrement);
 
+  /** Throws unless the step lengths, the step reduction factor and the parabolic refinement step are valid. */
+  void
+  VerifyStepSettings() const;
+
+  /** The parameter increment of a step of length 1 along each parameter: \f$ w_k / \sqrt{s_k} \f$. */
+  ParametersType
+  ComputeUnitIncrement() const;
+
+  /** One iteration's search: the value at position +- step along each searched parameter. Returns whether a
+   * neighbour is strictly better than \c bestValue (ties and NaN never move); \c bestValue and \c bestNeighbour
+   * then hold the best. On a metric error the metric is left at \c position, the stop recorded, and the error
+   * rethrown. */
+  bool
+  SearchNeighbours(ParametersType & position, const ParametersType & unitIncrement, InternalComputationValueType step,
+                   MeasureType & bestValue, ParametersType & bestNeighbour);
+
+  /** Stops when the step fell below the minimum (after the parabolic refinement of \c position, when it is on and
+   * the evaluation budget allows it), at the maximum number of iterations, or when the next iteration would exceed
+   * the maximum number of metric evaluations. */
+  void
+  CheckStopConditions(ParametersType & position, const ParametersType & unitIncrement);
+
   InternalComputationValueType m_InitialStepLength;
   InternalComputationValueType m_MinimumStepLength;
   InternalComputationValueType m_StepReductionFactor;

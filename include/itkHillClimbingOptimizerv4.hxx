@@ -76,29 +76,7 @@ HillClimbingOptimizerv4Template<TInternalComputationValueType>::StartOptimizatio
   {
     itkExceptionMacro("The metric has no parameters to optimize.");
   }
-  if (!(std::isfinite(this->m_InitialStepLength) && this->m_InitialStepLength > 0))
-  {
-    itkExceptionMacro("InitialStepLength must be a positive finite number; it is " << this->m_InitialStepLength << ".");
-  }
-  if (!(std::isfinite(this->m_MinimumStepLength) && this->m_MinimumStepLength > 0))
-  {
-    itkExceptionMacro("MinimumStepLength must be a positive finite number; it is " << this->m_MinimumStepLength << ".");
-  }
-  if (this->m_MinimumStepLength > this->m_InitialStepLength)
-  {
-    itkExceptionMacro("MinimumStepLength (" << this->m_MinimumStepLength << ") must not exceed InitialStepLength ("
-                                            << this->m_InitialStepLength << ").");
-  }
-  if (!(std::isfinite(this->m_ParabolicRefinementStep) && this->m_ParabolicRefinementStep >= 0))
-  {
-    itkExceptionMacro("ParabolicRefinementStep must be 0 (off) or a positive finite number; it is "
-                      << this->m_ParabolicRefinementStep << ".");
-  }
-  if (!(this->m_StepReductionFactor > 0 && this->m_StepReductionFactor < 1))
-  {
-    itkExceptionMacro("StepReductionFactor must lie strictly between 0 and 1; it is " << this->m_StepReductionFactor
-                                                                                      << ".");
-  }
+  this->VerifyStepSettings();
 
   // Scales estimation (when a ScalesEstimator is set) and the base checks: one scale and one weight per local
   // parameter, scales > epsilon (so zero and negative scales are refused).
@@ -171,6 +149,36 @@ HillClimbingOptimizerv4Template<TInternalComputationValueType>::StartOptimizatio
 
 template <typename TInternalComputationValueType>
 void
+HillClimbingOptimizerv4Template<TInternalComputationValueType>::VerifyStepSettings() const
+{
+  if (!(std::isfinite(this->m_InitialStepLength) && this->m_InitialStepLength > 0))
+  {
+    itkExceptionMacro("InitialStepLength must be a positive finite number; it is " << this->m_InitialStepLength << ".");
+  }
+  if (!(std::isfinite(this->m_MinimumStepLength) && this->m_MinimumStepLength > 0))
+  {
+    itkExceptionMacro("MinimumStepLength must be a positive finite number; it is " << this->m_MinimumStepLength << ".");
+  }
+  if (this->m_MinimumStepLength > this->m_InitialStepLength)
+  {
+    itkExceptionMacro("MinimumStepLength (" << this->m_MinimumStepLength << ") must not exceed InitialStepLength ("
+                                            << this->m_InitialStepLength << ").");
+  }
+  if (!(std::isfinite(this->m_ParabolicRefinementStep) && this->m_ParabolicRefinementStep >= 0))
+  {
+    itkExceptionMacro("ParabolicRefinementStep must be 0 (off) or a positive finite number; it is "
+                      << this->m_ParabolicRefinementStep << ".");
+  }
+  if (!(this->m_StepReductionFactor > 0 && this->m_StepReductionFactor < 1))
+  {
+    itkExceptionMacro("StepReductionFactor must lie strictly between 0 and 1; it is " << this->m_StepReductionFactor
+                                                                                      << ".");
+  }
+}
+
+
+template <typename TInternalComputationValueType>
+void
 HillClimbingOptimizerv4Template<TInternalComputationValueType>::ResumeOptimization()
 {
   if (this->m_Metric.IsNull())
@@ -188,94 +196,18 @@ HillClimbingOptimizerv4Template<TInternalComputationValueType>::ResumeOptimizati
   this->m_StopCondition = StopConditionType::OTHER_ERROR;
   this->m_StopConditionDescription.str("");
 
-  // Parameter increment of a step of length 1 along each parameter: w_k / sqrt(s_k).
-  ParametersType unitIncrement(numberOfParameters);
-  for (NumberOfParametersType k = 0; k < numberOfParameters; ++k)
-  {
-    const InternalComputationValueType weight = this->m_Weights.Size() > 0 ? this->m_Weights[k] : 1.0;
-    unitIncrement[k] = weight / std::sqrt(this->m_Scales[k]);
-  }
-  const SizeValueType evaluationsPerIteration = 2 * this->m_NumberOfSearchedParameters;
-
-  ParametersType position(this->m_Metric->GetParameters());
-  ParametersType bestNeighbour(position);
-  ParametersType neighbour(position);
-
-  const auto checkStopConditions = [this, evaluationsPerIteration, &position, &unitIncrement]() {
-    const InternalComputationValueType tolerance = 16 * std::numeric_limits<InternalComputationValueType>::epsilon();
-    std::ostringstream                 description;
-    if (this->m_CurrentStepLength < this->m_MinimumStepLength * (1 - tolerance))
-    {
-      description << "Step length " << this->m_CurrentStepLength << " fell below the minimum step length "
-                  << this->m_MinimumStepLength << " after " << this->m_CurrentIteration << " iterations ("
-                  << this->m_NumberOfAcceptedMoves << " moves, " << this->m_NumberOfStepReductions
-                  << " step reductions, " << this->m_NumberOfMetricEvaluations << " metric evaluations).";
-      if (this->m_ParabolicRefinementStep > 0 &&
-          (this->m_MaximumNumberOfMetricEvaluations == 0 ||
-           this->m_NumberOfMetricEvaluations + evaluationsPerIteration + 1 <= this->m_MaximumNumberOfMetricEvaluations))
-      {
-        description << this->RefineParabolically(position, unitIncrement);
-      }
-      this->Stop(StopConditionType::STEP_TOO_SMALL, description.str());
-    }
-    else if (this->m_CurrentIteration >= this->m_NumberOfIterations)
-    {
-      description << "Maximum number of iterations (" << this->m_NumberOfIterations << ") reached with step length "
-                  << this->m_CurrentStepLength << " (minimum " << this->m_MinimumStepLength << "; "
-                  << this->m_NumberOfMetricEvaluations << " metric evaluations).";
-      this->Stop(StopConditionType::MAXIMUM_NUMBER_OF_ITERATIONS, description.str());
-    }
-    else if (this->m_MaximumNumberOfMetricEvaluations > 0 &&
-             this->m_NumberOfMetricEvaluations + evaluationsPerIteration > this->m_MaximumNumberOfMetricEvaluations)
-    {
-      description << "Maximum number of metric evaluations (" << this->m_MaximumNumberOfMetricEvaluations
-                  << ") would be exceeded by the next iteration (" << this->m_NumberOfMetricEvaluations << " done, "
-                  << evaluationsPerIteration << " per iteration) after " << this->m_CurrentIteration
-                  << " iterations, with step length " << this->m_CurrentStepLength << ".";
-      this->Stop(StopConditionType::MAXIMUM_NUMBER_OF_ITERATIONS, description.str());
-    }
-  };
+  const ParametersType unitIncrement = this->ComputeUnitIncrement();
+  ParametersType       position(this->m_Metric->GetParameters());
+  ParametersType       bestNeighbour(position);
 
   this->InvokeEvent(StartEvent());
-  checkStopConditions();
+  this->CheckStopConditions(position, unitIncrement);
 
   while (!this->m_Stop)
   {
     const InternalComputationValueType step = this->m_CurrentStepLength;
     MeasureType                        bestValue = this->m_CurrentMetricValue;
-    bool                               improved = false;
-    try
-    {
-      for (NumberOfParametersType k = 0; k < numberOfParameters; ++k)
-      {
-        if (Math::ExactlyEquals(unitIncrement[k], 0.0))
-        {
-          continue;
-        }
-        for (const InternalComputationValueType direction : { 1.0, -1.0 })
-        {
-          neighbour = position;
-          neighbour[k] += direction * step * unitIncrement[k];
-          const MeasureType value = this->EvaluateAt(neighbour);
-          if (value < bestValue) // strict: ties and NaN never move
-          {
-            bestValue = value;
-            bestNeighbour = neighbour;
-            improved = true;
-          }
-        }
-      }
-    }
-    catch (const ExceptionObject & err)
-    {
-      this->m_Metric->SetParameters(position);
-      this->Stop(StopConditionType::COSTFUNCTION_ERROR,
-                 std::string("metric error during iteration ") + std::to_string(this->m_CurrentIteration) + ": " +
-                   err.GetDescription());
-      throw;
-    }
-
-    if (improved)
+    if (this->SearchNeighbours(position, unitIncrement, step, bestValue, bestNeighbour))
     {
       position = bestNeighbour;
       this->m_CurrentMetricValue = bestValue;
@@ -293,8 +225,108 @@ HillClimbingOptimizerv4Template<TInternalComputationValueType>::ResumeOptimizati
 
     if (!this->m_Stop)
     {
-      checkStopConditions();
+      this->CheckStopConditions(position, unitIncrement);
     }
+  }
+}
+
+
+template <typename TInternalComputationValueType>
+auto
+HillClimbingOptimizerv4Template<TInternalComputationValueType>::ComputeUnitIncrement() const -> ParametersType
+{
+  const NumberOfParametersType numberOfParameters = this->m_Metric->GetNumberOfParameters();
+  ParametersType               unitIncrement(numberOfParameters);
+  for (NumberOfParametersType k = 0; k < numberOfParameters; ++k)
+  {
+    const InternalComputationValueType weight = this->m_Weights.Size() > 0 ? this->m_Weights[k] : 1.0;
+    unitIncrement[k] = weight / std::sqrt(this->m_Scales[k]);
+  }
+  return unitIncrement;
+}
+
+
+template <typename TInternalComputationValueType>
+bool
+HillClimbingOptimizerv4Template<TInternalComputationValueType>::SearchNeighbours(ParametersType &       position,
+                                                                                 const ParametersType & unitIncrement,
+                                                                                 InternalComputationValueType step,
+                                                                                 MeasureType &                bestValue,
+                                                                                 ParametersType & bestNeighbour)
+{
+  bool           improved = false;
+  ParametersType neighbour(position);
+  try
+  {
+    for (NumberOfParametersType k = 0; k < position.Size(); ++k)
+    {
+      if (Math::ExactlyEquals(unitIncrement[k], 0.0))
+      {
+        continue;
+      }
+      for (const InternalComputationValueType direction : { 1.0, -1.0 })
+      {
+        neighbour = position;
+        neighbour[k] += direction * step * unitIncrement[k];
+        const MeasureType value = this->EvaluateAt(neighbour);
+        if (value < bestValue) // strict: ties and NaN never move
+        {
+          bestValue = value;
+          bestNeighbour = neighbour;
+          improved = true;
+        }
+      }
+    }
+  }
+  catch (const ExceptionObject & err)
+  {
+    this->m_Metric->SetParameters(position);
+    this->Stop(StopConditionType::COSTFUNCTION_ERROR,
+               std::string("metric error during iteration ") + std::to_string(this->m_CurrentIteration) + ": " +
+                 err.GetDescription());
+    throw;
+  }
+  return improved;
+}
+
+
+template <typename TInternalComputationValueType>
+void
+HillClimbingOptimizerv4Template<TInternalComputationValueType>::CheckStopConditions(
+  ParametersType & position, const ParametersType & unitIncrement)
+{
+  const SizeValueType                evaluationsPerIteration = 2 * this->m_NumberOfSearchedParameters;
+  const InternalComputationValueType tolerance = 16 * std::numeric_limits<InternalComputationValueType>::epsilon();
+  std::ostringstream                 description;
+  if (this->m_CurrentStepLength < this->m_MinimumStepLength * (1 - tolerance))
+  {
+    description << "Step length " << this->m_CurrentStepLength << " fell below the minimum step length "
+                << this->m_MinimumStepLength << " after " << this->m_CurrentIteration << " iterations ("
+                << this->m_NumberOfAcceptedMoves << " moves, " << this->m_NumberOfStepReductions << " step reductions, "
+                << this->m_NumberOfMetricEvaluations << " metric evaluations).";
+    if (this->m_ParabolicRefinementStep > 0 &&
+        (this->m_MaximumNumberOfMetricEvaluations == 0 ||
+         this->m_NumberOfMetricEvaluations + evaluationsPerIteration + 1 <= this->m_MaximumNumberOfMetricEvaluations))
+    {
+      description << this->RefineParabolically(position, unitIncrement);
+    }
+    this->Stop(StopConditionType::STEP_TOO_SMALL, description.str());
+  }
+  else if (this->m_CurrentIteration >= this->m_NumberOfIterations)
+  {
+    description << "Maximum number of iterations (" << this->m_NumberOfIterations << ") reached with step length "
+                << this->m_CurrentStepLength << " (minimum " << this->m_MinimumStepLength << "; "
+                << this->m_NumberOfMetricEvaluations << " metric evaluations).";
+    this->Stop(StopConditionType::MAXIMUM_NUMBER_OF_ITERATIONS, description.str());
+  }
+  else if (this->m_MaximumNumberOfMetricEvaluations > 0 &&
+           this->m_NumberOfMetricEvaluations + evaluationsPerIteration > this->m_MaximumNumberOfMetricEvaluations)
+  {
+    description << "Maximum number of metric evaluations (" << this->m_MaximumNumberOfMetricEvaluations
+                << ") would be exceeded by the next iteration (" << this->m_NumberOfMetricEvaluations << " done, "
+                << evaluationsPerIteration << " per iteration) after " << this->m_CurrentIteration
+                << " iterations, with step length " << this->m_CurrentStepLength << ".";
+    this->Stop(StopConditionType::MAXIMUM_NUMBER_OF_ITERATIONS, description.str());
   }
 }
 
