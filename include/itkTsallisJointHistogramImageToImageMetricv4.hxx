@@ -246,9 +246,9 @@ itkTsallisMetricClass::CountNearestBinFast(const SamplingGeometry & g, ThreadIdT
     }
     sinceFlush += static_cast<SizeValueType>(r.end - r.begin);
     const std::uint16_t * fixedBinRow = useFixedBins ? m_FixedBins.data() + (r.fixedRow - g.fixedBuffer) : nullptr;
-    for (IndexValueType x = r.begin; x < r.innerBegin; ++x)
+    for (IndexValueType head = r.begin; head < r.innerBegin; ++head)
     {
-      exactSample(r, fixedBinRow, x);
+      exactSample(r, fixedBinRow, head);
     }
     IndexValueType x = r.innerBegin;
     if (simd && r.innerEnd > r.innerBegin)
@@ -267,9 +267,9 @@ itkTsallisMetricClass::CountNearestBinFast(const SamplingGeometry & g, ThreadIdT
       r.InteriorSample(x, frac, offset);
       count(fixedBinRow[x * g.fixedStride[0]], g.Lerp(frac, offset));
     }
-    for (IndexValueType x = r.innerEnd; x < r.end; ++x)
+    for (IndexValueType tail = r.innerEnd; tail < r.end; ++tail)
     {
-      exactSample(r, fixedBinRow, x);
+      exactSample(r, fixedBinRow, tail);
     }
   };
   this->VisitRows(g, workUnit, useFixedBins, visitRow);

@@ -199,16 +199,16 @@ main(int argc, char * argv[])
     double                value{ 0.0 };
   };
   std::vector<Row> rows = {
-    { "ITK Mattes MI              GetValue", valueOf(mattes) },
-    { "ITK Mattes MI              GetValueAndDerivative", bothOf(mattes) },
-    { "ITK JointHistogram MI      GetValue", valueOf(jh) },
-    { "Tsallis NMI (q=1) nearest  GetValue", valueOf(nmiNearest) },
-    { "Tsallis MI (q=1.1) nearest GetValue", valueOf(mitNearest) },
-    { "Tsallis NMI (q=1) Parzen   GetValue", valueOf(nmiParzen) },
-    { "Tsallis NMI (q=1) Parzen   GetValueAndDerivative", bothOf(nmiParzen) },
-    { "Tsallis MI (q=1) Parzen    GetValueAndDerivative", bothOf(miParzen) },
-    { "ITK Correlation            GetValue", valueOf(correlation) },
-    { "Fast correlation (ncc)     GetValue", valueOf(fastCorrelation) },
+    { "ITK Mattes MI              GetValue", valueOf(mattes), {} },
+    { "ITK Mattes MI              GetValueAndDerivative", bothOf(mattes), {} },
+    { "ITK JointHistogram MI      GetValue", valueOf(jh), {} },
+    { "Tsallis NMI (q=1) nearest  GetValue", valueOf(nmiNearest), {} },
+    { "Tsallis MI (q=1.1) nearest GetValue", valueOf(mitNearest), {} },
+    { "Tsallis NMI (q=1) Parzen   GetValue", valueOf(nmiParzen), {} },
+    { "Tsallis NMI (q=1) Parzen   GetValueAndDerivative", bothOf(nmiParzen), {} },
+    { "Tsallis MI (q=1) Parzen    GetValueAndDerivative", bothOf(miParzen), {} },
+    { "ITK Correlation            GetValue", valueOf(correlation), {} },
+    { "Fast correlation (ncc)     GetValue", valueOf(fastCorrelation), {} },
   };
   enum RowIndex
   {

@@ -488,5 +488,5 @@ TEST_P(TsallisToolMalformedInput, RefusedWithOneLineAndNothingWritten)
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, TsallisToolMalformedInput, testing::ValuesIn(cases),
-                         [](const testing::TestParamInfo<MalformedCase> & info) { return info.param.name; });
+                         [](const testing::TestParamInfo<MalformedCase> & caseInfo) { return caseInfo.param.name; });
 } // namespace

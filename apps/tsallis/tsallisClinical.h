@@ -195,10 +195,11 @@ struct ClinicalSettings
  * DIR/clinical_options.json records the registration settings (schedule, bins, transform, PET FWHM); a directory
  * whose record differs is refused with UsageError before anything is written (CheckStudyRecord).
  * Writes DIR/clinical.csv (a row appended after every registration), DIR/clinical.md, DIR/clinical_summary.csv,
- * DIR/clinical.json, DIR/transforms/<patient>_<pair>_<measure>.tfm and _rire.txt, DIR/tracking/*.csv and, with the
- * callbacks, DIR/figures/tracking_<patient>_<pair>.png (MakeTrackingChart) and DIR/figures/overlay_<patient>_<pair>.png
- * (MakeOverlayFigure: before, then each measure, from the written transforms). Images that cannot be read, or a gold
- * file that cannot be read, throw InputError before any registration. Returns all rows (old and new). */
+ * DIR/clinical.json, DIR/transforms/<patient>_<pair>_<measure>.tfm and _rire.txt,
+ * DIR/tracking/<patient>_<pair>_<measure>.csv and, with the callbacks, DIR/figures/tracking_<patient>_<pair>.png
+ * (MakeTrackingChart) and DIR/figures/overlay_<patient>_<pair>.png (MakeOverlayFigure: before, then each measure, from
+ * the written transforms). Images that cannot be read, or a gold file that cannot be read, throw InputError before any
+ * registration. Returns all rows (old and new). */
 std::vector<ClinicalRow>
 RunClinicalStudy(const std::vector<ClinicalPair> & pairs, const ClinicalSettings & settings);
 
