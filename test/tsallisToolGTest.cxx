@@ -372,6 +372,10 @@ TEST(TsallisToolJson, NumbersStringsAndStructure)
   EXPECT_EQ(std::strtod(tsallis::Json::FormatNumber(std::acos(-1.0)).c_str(), nullptr), std::acos(-1.0));
   j.Set("n", 43); // replaces, keeps the order
   EXPECT_NE(j.Dump(2).find("  \"n\": 43,\n"), std::string::npos) << j.Dump(2);
+  // Lists of numbers as the tool prints and records levels.
+  EXPECT_EQ(tsallis::Json::FormatNumbers({ 6.0, 3.0, 1.5 }), "6,3,1.5");
+  EXPECT_EQ(tsallis::Json::FormatNumbers({ 4.0, 2.0 }, "/"), "4/2");
+  EXPECT_EQ(tsallis::Json::FormatNumbers({}), "");
 }
 
 // ------------------------------------------------------------------------------------------------ text and CSV

@@ -55,17 +55,6 @@ Number(double value)
   return Json::FormatNumber(value);
 }
 
-std::string
-JoinNumbers(const std::vector<double> & values, const char * separator = ",")
-{
-  std::string s;
-  for (std::size_t i = 0; i < values.size(); ++i)
-  {
-    s += (i ? separator : "") + Number(values[i]);
-  }
-  return s;
-}
-
 /** A uniform double in [0, 1) from the raw 64-bit output (portable, unlike std::uniform_real_distribution). */
 double
 Uniform(std::mt19937_64 & generator)
@@ -171,7 +160,7 @@ OptionsRecord(const CaptureRangeOptions & options, double successMm)
     .Set("moving", CanonicalOrEmpty(options.movingPath))
     .Set("truth", CanonicalOrEmpty(options.truthPath))
     .Set("starts", options.starts)
-    .Set("levels", JoinNumbers(options.levels))
+    .Set("levels", Json::FormatNumbers(options.levels))
     .Set("fov", fovs)
     .Set("measures", measures)
     .Set("seed", options.seed)
@@ -765,7 +754,7 @@ FormatCaptureRangeTable(const CaptureRangeOptions & options, const std::vector<C
        << (f + 1 < nf ? "," : ".");
   }
   os << " Registration schedule " << ScheduleName(options.registration) << ": pyramid "
-     << JoinNumbers(options.registration.levels, "/") << " mm, final step "
+     << Json::FormatNumbers(options.registration.levels, "/") << " mm, final step "
      << Number(options.registration.levels.back()) << "/" << Number(options.registration.finalStepDivisor)
      << " mm. ECC is the entropy correlation coefficient, NCC the normalised cross correlation. Which one is the "
         "paper's \"Correlation\" row: its text calls the row ECC (\"Curiously ECC presented better success rates "

@@ -176,6 +176,17 @@ Json::FormatNumber(double value)
   return std::string(buffer, result.ptr);
 }
 
+std::string
+Json::FormatNumbers(const std::vector<double> & values, const std::string & separator)
+{
+  std::string text;
+  for (std::size_t i = 0; i < values.size(); ++i)
+  {
+    text += (i ? separator : "") + FormatNumber(values[i]);
+  }
+  return text;
+}
+
 void
 Json::DumpTo(std::string & out, int indent, int level) const
 {

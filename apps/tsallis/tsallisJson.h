@@ -80,6 +80,9 @@ public:
   /** The JSON text of a number (null for NaN/inf). */
   static std::string
   FormatNumber(double value);
+  /** FormatNumber of each value, joined by separator: "6,3,1.5". */
+  static std::string
+  FormatNumbers(const std::vector<double> & values, const std::string & separator = ",");
 
 private:
   void

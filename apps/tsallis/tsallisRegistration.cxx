@@ -73,18 +73,6 @@ ScheduleFor(const RegistrationOptions & options)
   }
   return schedule;
 }
-
-/** Levels as the tool prints and records them: "6,3,1.5". */
-std::string
-JoinLevels(const std::vector<double> & levels)
-{
-  std::string text;
-  for (std::size_t l = 0; l < levels.size(); ++l)
-  {
-    text += (l ? "," : "") + Json::FormatNumber(levels[l]);
-  }
-  return text;
-}
 } // namespace
 
 void
@@ -94,11 +82,11 @@ AddScheduleOptions(ArgumentParser & parser, const std::string & levelsOption)
   for (const auto & name : ScheduleRegistration::GetPresetScheduleNames())
   {
     const auto  schedule = ScheduleRegistration::GetPresetSchedule(name);
-    std::string levels = JoinLevels(schedule.samplingResolutions);
+    std::string levels = Json::FormatNumbers(schedule.samplingResolutions);
     const auto  schedule2D = itk::MultiResolutionHillClimbingRegistration<InternalImage<2>>::GetPresetSchedule(name);
     if (schedule2D.samplingResolutions != schedule.samplingResolutions)
     {
-      levels += " (2D: " + JoinLevels(schedule2D.samplingResolutions) + ")";
+      levels += " (2D: " + Json::FormatNumbers(schedule2D.samplingResolutions) + ")";
     }
     presets += (presets.empty() ? "" : "; ") + name + ": levels " + levels + " mm, final step finest/" +
                Json::FormatNumber(schedule.finalStepDivisor) + " mm";
@@ -149,7 +137,7 @@ void
 AddRegistrationRecord(Json & record, const RegistrationOptions & options)
 {
   record.Set("preset", ScheduleName(options))
-    .Set("pyramid", JoinLevels(options.levels))
+    .Set("pyramid", Json::FormatNumbers(options.levels))
     .Set("final_step_divisor", Json::FormatNumber(options.finalStepDivisor))
     .Set("bins", options.bins)
     .Set("cubic_voxels", options.resampleToCubicVoxels)
