@@ -30,6 +30,8 @@ itk_module(TsallisRegistration
     ITKGoogleTest
     ITKImageSources
     ITKImageIntensity
+    ITKDistanceMap
+    ITKRegionGrowing
     ITKIOImageBase
     ITKIOPNG
     ITKIOJPEG

@@ -34,7 +34,8 @@ add_library(TsallisTool STATIC
   tsallis/tsallisImageIO.cxx
   tsallis/tsallisPictureChecks.cxx
   tsallis/tsallisJson.cxx
-  tsallis/tsallisPhantom.cxx
+  tsallis/phantom/tsallisPhantom.cxx
+  tsallis/phantom/tsallisCorpusPhantoms.cxx
   tsallis/tsallisRire.cxx
   tsallis/tsallisOverlapStudy.cxx
   tsallis/tsallisRegistration.cxx
@@ -46,7 +47,8 @@ add_library(TsallisTool STATIC
   tsallis/tsallisFigureLayouts.cxx
   ${CMAKE_CURRENT_BINARY_DIR}/tsallisPaperData.cxx
   )
-target_include_directories(TsallisTool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tsallis)
+# The tool's parts are in folders by concern (phantom/: the phantom generators of the validation corpus).
+target_include_directories(TsallisTool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tsallis ${CMAKE_CURRENT_SOURCE_DIR}/tsallis/phantom)
 # GDCM itself (tsallisImageIO.cxx scans a series' slice headers with gdcm::Scanner, and names a truncated slice by
 # reading it with GDCM's warnings on, which ITK turns off).
 target_include_directories(TsallisTool PRIVATE ${ITKGDCM_INCLUDE_DIRS})
@@ -69,7 +71,7 @@ vtk_module_autoinit(TARGETS TsallisFigures MODULES ${VTK_LIBRARIES})
 add_executable(tsallis
   tsallis/tsallis.cxx
   tsallis/tsallisRegisterCommand.cxx
-  tsallis/tsallisPhantomCommand.cxx
+  tsallis/phantom/tsallisPhantomCommand.cxx
   tsallis/tsallisOverlapCommand.cxx
   tsallis/tsallisClinicalCommand.cxx
   tsallis/tsallisReportCommand.cxx

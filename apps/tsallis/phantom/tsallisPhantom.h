@@ -108,6 +108,12 @@ struct PhantomGeometry
   Centre() const; ///< physical centre of the field of view (centre of the voxel-centre box)
 };
 
+/** The pose W(p) = R (p - c) + m + t of an image of geometry g (c its Centre()): R the Euler3DTransform rotation by
+ * the given angles (degrees, about x, y, z), t the translation (mm), m the model point shown at the centre. */
+PhantomTransformType::Pointer
+MakeImageToModel(const PhantomGeometry & g, const itk::Point<double, 3> & m, const double rotationDegrees[3],
+                 const double translationMm[3]);
+
 /** RIRE geometry of "mr" (256x256x26, 1.25x1.25x4 mm), "ct" (512x512x29, 0.65x0.65x4 mm) or "pet"
  * (128x128x15, 2.59x2.59x8 mm), with the origin conventions above. */
 PhantomGeometry

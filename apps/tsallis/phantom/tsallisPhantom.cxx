@@ -4,6 +4,8 @@
  *=========================================================================*/
 #include "tsallisPhantom.h"
 
+#include "tsallisPhantomRandom.h"
+
 #include "itkImageRegionConstIteratorWithIndex.h"
 #include "itkNearestNeighborInterpolateImageFunction.h"
 #include "itkRecursiveGaussianImageFilter.h"
@@ -25,44 +27,7 @@ namespace
 {
 constexpr double pi = 3.14159265358979323846;
 
-/** Deterministic random numbers: std::mt19937 is specified exactly by the standard, the distributions are not,
- * so the conversions are done here. */
-class Random
-{
-public:
-  explicit Random(unsigned int seed)
-    : m_Generator(seed)
-  {}
-  double
-  Uniform() // (0, 1)
-  {
-    return (static_cast<double>(m_Generator()) + 0.5) / 4294967296.0;
-  }
-  double
-  Uniform(double a, double b)
-  {
-    return a + (b - a) * Uniform();
-  }
-  double
-  Normal()
-  {
-    if (m_HasSpare)
-    {
-      m_HasSpare = false;
-      return m_Spare;
-    }
-    const double r = std::sqrt(-2.0 * std::log(Uniform()));
-    const double theta = 2.0 * pi * Uniform();
-    m_Spare = r * std::sin(theta);
-    m_HasSpare = true;
-    return r * std::cos(theta);
-  }
-
-private:
-  std::mt19937 m_Generator;
-  bool         m_HasSpare{ false };
-  double       m_Spare{ 0.0 };
-};
+using Random = PhantomRandom;
 
 template <typename TImage>
 typename TImage::Pointer
@@ -225,19 +190,7 @@ DrawPose(Random & random, const PhantomOptions & options, const PhantomGeometry 
   {
     t = random.Uniform(-options.maxTranslationMm, options.maxTranslationMm);
   }
-  auto                                   w = PhantomTransformType::New();
-  const itk::Point<double, 3>            c = g.Centre();
-  PhantomTransformType::OutputVectorType translation;
-  for (unsigned int d = 0; d < 3; ++d)
-  {
-    translation[d] = m[d] + modality.translationMm[d] - c[d];
-  }
-  w->SetCenter(c);
-  w->SetRotation(modality.rotationDegrees[0] * pi / 180.0,
-                 modality.rotationDegrees[1] * pi / 180.0,
-                 modality.rotationDegrees[2] * pi / 180.0);
-  w->SetTranslation(translation);
-  return w;
+  return MakeImageToModel(g, m, modality.rotationDegrees, modality.translationMm);
 }
 
 Json
@@ -281,6 +234,23 @@ PhantomGeometry::Centre() const
     }
   }
   return c;
+}
+
+PhantomTransformType::Pointer
+MakeImageToModel(const PhantomGeometry & g, const itk::Point<double, 3> & m, const double rotationDegrees[3],
+                 const double translationMm[3])
+{
+  auto                                   w = PhantomTransformType::New();
+  const itk::Point<double, 3>            c = g.Centre();
+  PhantomTransformType::OutputVectorType translation;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    translation[d] = m[d] + translationMm[d] - c[d];
+  }
+  w->SetCenter(c);
+  w->SetRotation(rotationDegrees[0] * pi / 180.0, rotationDegrees[1] * pi / 180.0, rotationDegrees[2] * pi / 180.0);
+  w->SetTranslation(translation);
+  return w;
 }
 
 PhantomGeometry
@@ -724,8 +694,9 @@ DescribePhantom(const TissueModel & model, const Phantom & phantom)
       .Set("image_to_model", TransformJson(m.imageToModel));
   };
   return Json::Object()
-    .Set("description",
-         "RIRE-like synthetic patient from Colin27 (ch2.nii.gz, ch2bet.nii.gz); see apps/tsallis/tsallisPhantom.h")
+    .Set(
+      "description",
+      "RIRE-like synthetic patient from Colin27 (ch2.nii.gz, ch2bet.nii.gz); see apps/tsallis/phantom/tsallisPhantom.h")
     .Set("seed", phantom.options.seed)
     .Set("max_rotation_degrees", phantom.options.maxRotationDegrees)
     .Set("max_translation_mm", phantom.options.maxTranslationMm)

@@ -4,6 +4,7 @@
  *=========================================================================*/
 #include "tsallisCommands.h"
 #include "tsallisCommon.h"
+#include "tsallisCorpusPhantoms.h"
 #include "tsallisPhantom.h"
 #include "tsallisRire.h"
 
@@ -29,7 +30,7 @@ Markdown(const tsallis::Phantom & phantom)
   std::ostringstream os;
   os << "# RIRE-like phantom (seed " << phantom.options.seed << ")\n\n"
      << "Synthesised by `tsallis phantom` from the Colin27 T1 (ch2.nii.gz) and its brain mask (ch2bet.nii.gz).\n"
-     << "Tissue model and conventions: apps/tsallis/tsallisPhantom.h; all numbers: phantom.json.\n\n"
+     << "Tissue model and conventions: apps/tsallis/phantom/tsallisPhantom.h; all numbers: phantom.json.\n\n"
      << "| image | size | spacing (mm) | rotation (deg, x y z) | translation (mm) |\n|---|---|---|---|---|\n";
   for (const auto * m : { &phantom.mr, &phantom.ct, &phantom.pet })
   {
@@ -45,6 +46,42 @@ Markdown(const tsallis::Phantom & phantom)
      << "  the CT / PET volume and their positions in MR space (the inverse mapping, as RIRE defines it).\n";
   return os.str();
 }
+
+/** Writes a patient of the corpus generators (fuzzy, modern) into dir; returns the names written. */
+std::vector<std::string>
+WriteCorpusPhantom(const tsallis::CorpusPhantom & phantom, const std::filesystem::path & dir)
+{
+  using namespace tsallis;
+  const auto               path = [&dir](const std::string & name) { return (dir / name).string(); };
+  std::vector<std::string> written;
+  for (const auto * m : { &phantom.mr, &phantom.ct, &phantom.pet })
+  {
+    WriteImage<3>(m->image, path(m->name + phantom.extension));
+    written.push_back(m->name + phantom.extension);
+  }
+  WriteTransform(phantom.ctTruth, path("ct_truth.tfm"));
+  WriteTransform(phantom.petTruth, path("pet_truth.tfm"));
+  const std::string patient = phantom.generator + "-seed-" + std::to_string(phantom.seed);
+  auto ctRire = MakeRireTransformation(phantom.ctTruth, phantom.ct.image, "CT", "MR_T1", patient, "ground truth");
+  auto petRire = MakeRireTransformation(phantom.petTruth, phantom.pet.image, "PET", "MR_T1", patient, "ground truth");
+  ctRire.investigators = petRire.investigators = "tsallis phantom --generator " + phantom.generator;
+  WriteRireTransformation(ctRire, path("ct_truth_rire.txt"));
+  WriteRireTransformation(petRire, path("pet_truth_rire.txt"));
+  WriteTextFile(path("phantom.json"), DescribeCorpusPhantom(phantom).Dump());
+  std::ostringstream os;
+  os << "# Corpus phantom: generator " << phantom.generator << ", seed " << phantom.seed << "\n\n"
+     << "Synthesised by `tsallis phantom --generator " << phantom.generator << "` (apps/tsallis/phantom/"
+     << "tsallisCorpusPhantoms.h). Every number of the model, the poses and the acquisitions: phantom.json.\n\n"
+     << "- `mr" << phantom.extension << "`, `ct" << phantom.extension << "`, `pet" << phantom.extension
+     << "`: the images;\n"
+     << "- `ct_truth.tfm`, `pet_truth.tfm`: ITK transforms mapping MR physical points to CT / PET physical points;\n"
+     << "- `ct_truth_rire.txt`, `pet_truth_rire.txt`: the same truths as RIRE transformation files.\n";
+  WriteTextFile(path("README.md"), os.str());
+  written.insert(
+    written.end(),
+    { "ct_truth.tfm", "pet_truth.tfm", "ct_truth_rire.txt", "pet_truth_rire.txt", "phantom.json", "README.md" });
+  return written;
+}
 } // namespace
 
 int
@@ -57,6 +94,15 @@ tsallis::RunPhantomCommand(int argc, char * argv[])
                           "0.65x0.65x4 mm, PET 128x128x15 at 2.59x2.59x8 mm) from the Colin27 T1, each image with "
                           "its own random rigid pose, and write the images with the ground-truth transforms.");
     parser.AddOption("out", "DIR", "output directory (created if needed)", "", true);
+    parser.AddOption("generator",
+                     "NAME",
+                     "colin-rire (this tool's RIRE-like model, NIfTI files; the options below apply to it), fuzzy "
+                     "(ch2better partial-volume memberships, synthetic MR with a bias field, anisotropic 6-10 mm PET, "
+                     "box slice profiles, Poisson PET, RIRE grids, MetaImage files) or modern (AAL grey matter with an "
+                     "uptake per region, point sampling, thin-slice tilted CT, 2 mm isotropic PET of 6-7.5 mm, NRRD "
+                     "files): independent generators of the validation corpus (apps/tsallis/phantom/"
+                     "tsallisCorpusPhantoms.h)",
+                     "colin-rire");
     parser.AddOption("seed", "N", "random seed of the poses and the noise", "1");
     parser.AddOption("colin",
                      "PATH",
@@ -78,6 +124,40 @@ tsallis::RunPhantomCommand(int argc, char * argv[])
     options.addNoise = !parser.GetFlag("no-noise");
     options.makeLabels = parser.GetFlag("labels");
     const std::string colin = parser.GetString("colin");
+    const std::string generator = parser.GetString("generator");
+    VerifyPhantomGeneratorName(generator);
+    if (generator != "colin-rire")
+    {
+      for (const char * option : { "max-rotation", "max-translation", "labels" })
+      {
+        if (parser.IsSet(option))
+        {
+          throw UsageError(std::string("--") + option + " applies to the generator colin-rire only");
+        }
+      }
+      const std::string templates = std::filesystem::path(colin).parent_path().string();
+      const auto        inputs = CorpusPhantomInputs(generator, templates);
+      CreateDirectories(out);
+      const std::filesystem::path dir(out);
+      for (const std::string name : { "mr", "ct", "pet" })
+      {
+        for (const std::string extension : { ".mha", ".nrrd" })
+        {
+          CheckNotAnInput(command, (dir / (name + extension)).string(), inputs);
+        }
+      }
+      const auto   start = std::chrono::steady_clock::now();
+      const auto   phantom = SynthesiseCorpusPhantom(generator, templates, options.seed, options.addNoise);
+      const auto   written = WriteCorpusPhantom(phantom, dir);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::cout << "tsallis phantom: generator " << generator << ", seed " << options.seed << ": wrote";
+      for (std::size_t i = 0; i < written.size(); ++i)
+      {
+        std::cout << (i == 0 ? " " : ", ") << written[i];
+      }
+      std::cout << " to " << out << " in " << seconds << " s\n";
+      return 0;
+    }
 
     CreateDirectories(out);
     const std::filesystem::path    dir(out);
