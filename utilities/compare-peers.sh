@@ -71,34 +71,18 @@ for method in $methods; do
   esac
 done
 
-TIMEFORMAT='%R %U %S'
-timed() { # log command...: run it, stdout and stderr to log; sets wall and cpu (user + system) seconds
-  local log=$1 times
-  shift
-  { time "$@" > "$log" 2>&1; } 2> "$log.time" || { echo "compare-peers.sh: failed: $* (see $log)" >&2; exit 1; }
-  read -r -a times < "$log.time"
-  wall=${times[0]}
-  cpu=$(awk -v u="${times[1]}" -v s="${times[2]}" 'BEGIN { printf "%.1f", u + s }')
-}
+# timed (sets wall and cpu) and elastix_result_tfm, shared with compare-corpus.sh.
+# shellcheck source-path=SCRIPTDIR source=peer-functions.sh
+source "$(dirname "$0")/peer-functions.sh"
 
 # elastix's parameters (kept in one file for this script and compare-capture-range.sh), copied next to the results.
 cp "$(dirname "$0")/elastix-rigid-nmi.txt" "$work/rigid-nmi.txt"
 
 run_elastix() { # out fixed moving
-  local out=$1 p c zyx
+  local out=$1
   mkdir -p "$out"
   timed "$out/stdout.log" elastix -f "$2" -m "$3" -p "$work/rigid-nmi.txt" -out "$out" -threads "$threads"
-  local parameters=$out/TransformParameters.0.txt
-  grep -q '(Transform "EulerTransform")' "$parameters"
-  read -r -a p <<< "$(sed -n 's/^(TransformParameters \(.*\))$/\1/p' "$parameters")"
-  read -r -a c <<< "$(sed -n 's/^(CenterOfRotationPoint \(.*\))$/\1/p' "$parameters")"
-  zyx=$(sed -n 's/^(ComputeZYX "\(.*\)")$/\1/p' "$parameters")
-  if [[ ${#p[@]} -ne 6 || ${#c[@]} -ne 3 || ${zyx:-false} != false ]]; then
-    echo "compare-peers.sh: unexpected elastix EulerTransform parameters in $parameters" >&2
-    exit 1
-  fi
-  printf '#Insight Transform File V1.0\n#Transform 0\nTransform: Euler3DTransform_double_3_3\nParameters: %s\nFixedParameters: %s 0\n' \
-    "${p[*]}" "${c[*]}" > "$out.tfm"
+  elastix_result_tfm "$out/TransformParameters.0.txt" "$out.tfm"
 }
 
 rows=()
