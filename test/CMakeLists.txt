@@ -78,6 +78,7 @@ if(TARGET TsallisTool)
     tsallisCaptureRangeGTest.cxx
     tsallisMalformedInputGTest.cxx
     tsallisStudyRunnerGTest.cxx
+    tsallisCorpusPhantomsGTest.cxx
     )
   add_executable(TsallisToolTests ${TsallisToolTests_SRCS})
   target_link_libraries(TsallisToolTests PRIVATE TsallisTool TsallisFigures ${ITK_LIBRARIES} GTest::gtest GTest::gtest_main)
