@@ -108,6 +108,16 @@ AddScheduleOptions(ArgumentParser & parser, const std::string & levelsOption)
     "preset", "NAME", "registration schedule (" + presets + "); the options below replace its values", "paper");
   parser.AddOption(levelsOption, "LIST", "sampling resolutions in mm, coarse to fine (default: the preset's)");
   parser.AddOption("final-step-divisor", "D", "last level ends at step finest/D mm (default: the preset's)");
+  parser.AddOption("border-exclusion",
+                   "SIGMAS",
+                   "after resolution matching, leave out the border of the blurred image, SIGMAS of the matching blur "
+                   "wide, along axes that keep half their voxels; 0: off (default: the preset's)");
+  parser.AddOption("quadrature",
+                   "on|off",
+                   "effective resolution of an image: on sqrt(FWHM^2 + spacing^2), off max(FWHM, spacing) (default: "
+                   "the preset's)");
+  parser.AddOption(
+    "refinement-divisor", "D", "end with a parabolic refinement over finest/D mm; 0: off (default: the preset's)");
 }
 
 void
@@ -122,9 +132,12 @@ ReadScheduleOptions(const ArgumentParser & parser, const std::string & levelsOpt
     parser.IsSet("final-step-divisor") ? parser.GetDouble("final-step-divisor", 1.0, 1e9) : schedule.finalStepDivisor;
   options.levelsFromPreset = !parser.IsSet(levelsOption);
   options.voxelSize = schedule.voxelSize;
-  options.matchedBorderExclusion = schedule.matchedBorderExclusion;
-  options.finalRefinementDivisor = schedule.finalRefinementDivisor;
-  options.quadratureResolution = schedule.quadratureResolution;
+  options.matchedBorderExclusion =
+    parser.IsSet("border-exclusion") ? parser.GetDouble("border-exclusion", 0.0, 1e3) : schedule.matchedBorderExclusion;
+  options.finalRefinementDivisor = parser.IsSet("refinement-divisor") ? parser.GetDouble("refinement-divisor", 0.0, 1e9)
+                                                                      : schedule.finalRefinementDivisor;
+  options.quadratureResolution = parser.IsSet("quadrature") ? parser.GetChoice("quadrature", { "off", "on" }) == "on"
+                                                            : schedule.quadratureResolution;
 }
 
 std::string
