@@ -95,6 +95,15 @@ public:
   static SigmaArrayType
   ComputeBlurSigmas(const SpacingType & inputSpacing, double voxelSize);
 
+  /** The size of the output grid for an input of this size and spacing:
+   * \f$n_d = \max(1, \mathrm{round}(N_d s_d / v))\f$ along every axis d. It depends on the geometry only, so a
+   * caller can know the output's size (and memory) before the filter runs; GenerateOutputInformation() uses it.
+   * Throws an itk::ExceptionObject when the voxel size is not positive and finite, or when the grid would have more
+   * voxels than a SizeValueType can count (an input of an implausible extent). */
+  static SizeType
+  ComputeOutputSize(const typename InputImageType::SizeType &    inputSize,
+                    const typename InputImageType::SpacingType & inputSpacing, double voxelSize);
+
   /** The number of slabs along the output's slowest axis that GenerateData() computes one after the other: about one
    * per 16 MiB of input, at most one per output slice. The output does not depend on it; the memory does (the
    * blurred input is held one slab at a time). */

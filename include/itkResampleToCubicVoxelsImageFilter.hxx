@@ -47,6 +47,37 @@ ResampleToCubicVoxelsImageFilter<TInputImage, TOutputImage>::ComputeBlurSigmas(c
 }
 
 template <typename TInputImage, typename TOutputImage>
+auto
+ResampleToCubicVoxelsImageFilter<TInputImage, TOutputImage>::ComputeOutputSize(
+  const typename InputImageType::SizeType & inputSize, const typename InputImageType::SpacingType & inputSpacing,
+  double voxelSize) -> SizeType
+{
+  if (!(voxelSize > 0.0) || !std::isfinite(voxelSize))
+  {
+    itkGenericExceptionMacro("ResampleToCubicVoxelsImageFilter: the voxel size must be positive and finite, not "
+                             << voxelSize);
+  }
+  // Counted in double first: an input of an implausible extent (a spacing of kilometres in a corrupt header) must
+  // not overflow std::lround or the number of pixels.
+  constexpr double largest = static_cast<double>(NumericTraits<SizeValueType>::max() / 2);
+  SizeType         size;
+  double           voxels = 1.0;
+  for (unsigned int d = 0; d < ImageDimension; ++d)
+  {
+    const double n = std::max(1.0, std::round(inputSize[d] * inputSpacing[d] / voxelSize));
+    voxels *= n;
+    if (!std::isfinite(n) || !(voxels <= largest))
+    {
+      itkGenericExceptionMacro("ResampleToCubicVoxelsImageFilter: an image of "
+                               << inputSize << " voxels of " << inputSpacing << " mm would need " << voxels
+                               << " voxels of " << voxelSize << " mm, too many");
+    }
+    size[d] = static_cast<SizeValueType>(n);
+  }
+  return size;
+}
+
+template <typename TInputImage, typename TOutputImage>
 void
 ResampleToCubicVoxelsImageFilter<TInputImage, TOutputImage>::VerifyPreconditions() ITKv5_CONST
 {
@@ -73,16 +104,12 @@ ResampleToCubicVoxelsImageFilter<TInputImage, TOutputImage>::GenerateOutputInfor
     itkExceptionMacro("The voxel size must be positive and finite, not " << m_VoxelSize);
   }
   const auto & inRegion = input->GetLargestPossibleRegion();
-  const auto & inSpacing = input->GetSpacing();
 
-  SizeType                                outSize;
+  const SizeType outSize = ComputeOutputSize(inRegion.GetSize(), input->GetSpacing(), m_VoxelSize);
   ContinuousIndex<double, ImageDimension> centreIndex;
   typename OutputImageType::SpacingType   outSpacing;
   for (unsigned int d = 0; d < ImageDimension; ++d)
   {
-    const double extent = inRegion.GetSize(d) * inSpacing[d];
-    const auto   n = static_cast<SizeValueType>(std::lround(extent / m_VoxelSize));
-    outSize[d] = std::max<SizeValueType>(1, n);
     outSpacing[d] = m_VoxelSize;
     centreIndex[d] = inRegion.GetIndex(d) + 0.5 * (static_cast<double>(inRegion.GetSize(d)) - 1.0);
   }
