@@ -195,6 +195,21 @@ if(TARGET tsallis)
     "^tsallis register: cannot read image '[^']*inf-spacing.nrrd': its spacing along axis 1 is inf; spacings must be finite numbers greater than 0"
     ARGS register --fixed @grad2d.nrrd --moving @inf-spacing.nrrd --output-transform @out.tfm ABSENT @out.tfm
     PRESERVE @inf-spacing.nrrd)
+  # Implausible geometry is refused when the header is read (issue 29): MetaIO read numbers for ever after
+  # NDims = 1e308, and a spacing of 65536 mm made the cubic resampling allocate a grid 1.5 km long (9 GB).
+  tsallis_cli_test(absurd-ndims 2
+    "^tsallis register: cannot read image '[^']*absurd-ndims.mha': its header field NDims = 1e308 is not a whole number of dimensions from 1 to 10"
+    ARGS register --fixed @grad2d.nrrd --moving @absurd-ndims.mha --output-transform @out.tfm ABSENT @out.tfm
+    PRESERVE @absurd-ndims.mha)
+  tsallis_cli_test(absurd-dimsize 2
+    "^tsallis register: cannot read image '[^']*absurd-dimsize.mha': its header field DimSize = 32 1e308 holds '1e308', not a whole number of voxels from 1 to 2147483647"
+    ARGS register --fixed @absurd-dimsize.mha --moving @grad2d.nrrd --output-transform @out.tfm ABSENT @out.tfm)
+  foreach(_tr_format mha nrrd)
+    tsallis_cli_test(far-spacing-${_tr_format} 2
+      "^tsallis register: cannot read image '[^']*far-spacing.${_tr_format}': its field of view along axis 2 is 1.57286e\\+06 mm \\(24 voxels of 65536 mm\\), more than the 5000 mm that any image the tool reads may span \\(is the spacing in its header wrong\\?\\)"
+      ARGS register --fixed @grad3d.nrrd --moving @far-spacing.${_tr_format} --output-transform @out.tfm
+      ABSENT @out.tfm PRESERVE @far-spacing.${_tr_format})
+  endforeach()
   tsallis_cli_test(wrong-dimension 2 "is 2D but the moving image '[^']*grad3d.nrrd' is 3D"
     ARGS register --fixed @grad2d.nrrd --moving @grad3d.nrrd --output-transform @out.tfm ABSENT @out.tfm)
   tsallis_cli_test(q-zero 2 "^tsallis register: the entropic index q must be a number > 0, not '0'"

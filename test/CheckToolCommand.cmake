@@ -15,7 +15,9 @@
 #   negative-spacing.mha, singular-direction.mha, nan-spacing.mha, inf-spacing.mha  32x32 MetaImages with that
 #   malformed header field;  short-raw.mhd (+ .raw, 64 of 1024 bytes), missing-raw.mhd (no .raw);
 #   truncated.nrrd (64 of 1024 bytes), nan-spacing.nrrd, inf-spacing.nrrd;  empty.EXT  0-byte files for EXT in
-#   nii nii.gz mha mhd nrrd png jpg tif bmp
+#   nii nii.gz mha mhd nrrd png jpg tif bmp;  absurd-ndims.mha (NDims = 1e308, which made MetaIO read for ever),
+#   absurd-dimsize.mha (DimSize = 32 1e308);  far-spacing.mha, far-spacing.nrrd  40x40x24 images with a spacing of
+#   65536 mm along z (a grid 1.5 km long, which made the cubic resampling allocate 9 GB)
 foreach(required TOOL WORK_DIR EXPECT_RC EXPECT_STDERR)
   if(NOT DEFINED ${required})
     message(FATAL_ERROR "CheckToolCommand.cmake needs -D${required}=...")
@@ -76,6 +78,22 @@ write_mha(negative-spacing.mha "ElementSpacing = 1 -0.5\n" "${_tr_full_data}")
 write_mha(singular-direction.mha "ElementSpacing = 1 1\nTransformMatrix = 1 0 1 0\n" "${_tr_full_data}")
 write_mha(nan-spacing.mha "ElementSpacing = nan 1\n" "${_tr_full_data}")
 write_mha(inf-spacing.mha "ElementSpacing = 1 inf\n" "${_tr_full_data}")
+# Implausible geometry, refused when the header is read: an absurd dimension count or size, kilometres of extent.
+write_mha(absurd-ndims.mha "ElementSpacing = 1 1\n" "${_tr_full_data}")
+file(READ "${WORK_DIR}/absurd-ndims.mha" _tr_text)
+string(REPLACE "NDims = 2" "NDims = 1e308" _tr_text "${_tr_text}")
+file(WRITE "${WORK_DIR}/absurd-ndims.mha" "${_tr_text}")
+write_mha(absurd-dimsize.mha "ElementSpacing = 1 1\n" "${_tr_full_data}")
+file(READ "${WORK_DIR}/absurd-dimsize.mha" _tr_text)
+string(REPLACE "DimSize = 32 32" "DimSize = 32 1e308" _tr_text "${_tr_text}")
+file(WRITE "${WORK_DIR}/absurd-dimsize.mha" "${_tr_text}")
+string(REPEAT "${_tr_full_data}" 38 _tr_volume_data) # 38912 bytes: 40 x 40 x 24 = 38400 and a few more
+string(SUBSTRING "${_tr_volume_data}" 0 38400 _tr_volume_data)
+file(WRITE "${WORK_DIR}/far-spacing.mha"
+  "ObjectType = Image\nNDims = 3\nDimSize = 40 40 24\nElementType = MET_UCHAR\nElementSpacing = 1 1 65536\n"
+  "ElementDataFile = LOCAL\n${_tr_volume_data}")
+file(WRITE "${WORK_DIR}/far-spacing.nrrd"
+  "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 40 40 24\nspacings: 1 1 65536\nencoding: raw\n\n${_tr_volume_data}")
 # A MetaImage header with its data in a separate file: 64 of the 1024 bytes, or no data file at all.
 foreach(_tr_mhd short-raw missing-raw)
   file(WRITE "${WORK_DIR}/${_tr_mhd}.mhd"

@@ -185,6 +185,18 @@ IsFiniteNumber(const std::string & text)
   return end == text.c_str() + text.size() && std::isfinite(value);
 }
 
+/** A number written as a whole number in [minimum, maximum] ("3", not "3.5", "1e308" or "-1"). */
+bool
+IsWholeNumber(const std::string & text, double minimum, double maximum)
+{
+  if (!IsFiniteNumber(text))
+  {
+    return false;
+  }
+  const double value = std::strtod(text.c_str(), nullptr);
+  return value >= minimum && value <= maximum && value == std::floor(value);
+}
+
 std::vector<std::string>
 Words(const std::string & text)
 {
@@ -247,6 +259,21 @@ CheckMetaImageHeader(const std::string & path)
           }
           throw InputError("cannot read image '" + path + "': its header field " + key + " =" + value + " holds '" +
                            numbers[i] + "', not a finite number");
+        }
+      }
+      // MetaIO reads NDims numbers for every per-axis field and holds at most 10 axes (NDims = 1e308 made it read
+      // numbers for ever), and it keeps DimSize in an int.
+      if (key == "NDims" && !IsWholeNumber(numbers.size() == 1 ? numbers[0] : std::string(), 1.0, 10.0))
+      {
+        throw InputError("cannot read image '" + path + "': its header field NDims =" + value +
+                         " is not a whole number of dimensions from 1 to 10");
+      }
+      for (std::size_t i = 0; key == "DimSize" && i < numbers.size(); ++i)
+      {
+        if (!IsWholeNumber(numbers[i], 1.0, 2147483647.0))
+        {
+          throw InputError("cannot read image '" + path + "': its header field DimSize =" + value + " holds '" +
+                           numbers[i] + "', not a whole number of voxels from 1 to 2147483647");
         }
       }
     }
@@ -507,6 +534,28 @@ private:
   std::ostringstream              m_Cerr;
   std::streambuf *                m_SavedCerr;
 };
+
+/** A field of view of kilometres is a corrupt header, not an image: refused before the cubic resampling builds a grid
+ * that long. Only the axes the image will have (see EffectiveDimension) and finite positive spacings are looked at;
+ * CheckGeometry() refuses the others. */
+void
+CheckPlausibleExtent(const ImageInformation & info)
+{
+  const unsigned int n = std::min<unsigned int>(info.dimension, static_cast<unsigned int>(info.spacing.size()));
+  for (unsigned int d = 0; d < n && d < info.size.size(); ++d)
+  {
+    const double extent = static_cast<double>(info.size[d]) * info.spacing[d];
+    if (std::isfinite(info.spacing[d]) && info.spacing[d] > 0.0 && extent > maximumImageExtentMm)
+    {
+      std::ostringstream text;
+      text << "cannot read image '" << info.path << "': its field of view along axis " << d << " is " << extent
+           << " mm (" << info.size[d] << " voxels of " << info.spacing[d] << " mm), more than the "
+           << maximumImageExtentMm << " mm that any image the tool reads may span (is the spacing in its header "
+           << "wrong?)";
+      throw InputError(text.str());
+    }
+  }
+}
 
 /** A 4D image (several volumes) or more is refused before any dimension is compared or any pixel read. */
 void
@@ -785,6 +834,7 @@ ReadImageInformation(const std::string & path)
     throw InputError("cannot read image '" + path + "': " + ReaderErrorText(e) +
                      (printed.empty() ? "" : " (" + printed + ")"));
   }
+  CheckPlausibleExtent(info);
   return info;
 }
 

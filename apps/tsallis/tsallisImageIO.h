@@ -34,9 +34,16 @@ struct ImageInformation
   std::vector<std::string>         dicomFiles; ///< a DICOM series' slices, in the order they are stacked
 };
 
+/** The largest field of view (number of voxels times spacing) along any axis of an image the tool reads: 5 m. A
+ * whole-body CT is under 2 m long; an extent of metres to kilometres comes from a wrong or corrupt spacing (a
+ * 65536 mm spacing in a header), which would make the cubic resampling build a grid kilometres long. */
+constexpr double maximumImageExtentMm = 5000.0;
+
 /** Read the header of an image file, or of the first file of the DICOM series in a directory (whose slices' headers
  * are checked: one size, even spacing). Throws InputError when the path does not exist, no ITK ImageIO can read it,
- * or a series' slices differ in size or are not evenly spaced (a slice missing). */
+ * a series' slices differ in size or are not evenly spaced (a slice missing), or the geometry is implausible: a
+ * MetaImage header with an NDims that is not a whole number from 1 to 10 or a DimSize that is not a whole number of
+ * voxels, or a field of view longer than maximumImageExtentMm along one of the image's axes. */
 ImageInformation
 ReadImageInformation(const std::string & path);
 
