@@ -210,6 +210,29 @@ if(TARGET tsallis)
       ARGS register --fixed @grad3d.nrrd --moving @far-spacing.${_tr_format} --output-transform @out.tfm
       ABSENT @out.tfm PRESERVE @far-spacing.${_tr_format})
   endforeach()
+  # Before allocating, the images a registration makes are checked against --max-memory: the images as read (a
+  # header of 4 mm but 3.2 billion voxels), the cubic-voxel copies (0.05 mm voxels of a 16 x 16 x 8 mm image).
+  tsallis_cli_test(max-memory-image-as-read 2
+    "^tsallis register: the fixed image '[^']*fine-grid.mha' as read \\(4000x4000x200 voxels, 11.9 GiB\\) would bring the memory that the images take to 14.9 GiB, above the limit of 1 GiB \\(--max-memory 1G\\)"
+    ARGS register --fixed @fine-grid.mha --moving @grad3d.nrrd --output-transform @out.tfm --max-memory 1G
+    ABSENT @out.tfm)
+  tsallis_cli_test(max-memory-cubic-voxels 2
+    "^tsallis register: the fixed image '[^']*grad3d.nrrd' resampled to 0.05 mm cubic voxels \\(320x320x160 voxels, 62.5 MiB\\) would bring the memory that the images take to 62.5 MiB, above the limit of 16 MiB \\(--max-memory 16M\\)"
+    ARGS register --fixed @grad3d.nrrd --moving @grad3d.nrrd --output-transform @out.tfm --levels 0.05
+         --max-memory 16M
+    ABSENT @out.tfm)
+  tsallis_cli_test(max-memory-default 2
+    "^tsallis register: the moving image '[^']*huge-grid.mha' as read \\(2000000x2000000x2000000 voxels, 27.8 EiB\\) .*above the limit of [0-9.]+ [KMGT]iB \\(the default, half of the (machine|control group)'s [0-9.]+ [KMGT]iB of memory; --max-memory sets it\\)"
+    ARGS register --fixed @grad3d.nrrd --moving @huge-grid.mha --output-transform @out.tfm
+    ABSENT @out.tfm)
+  tsallis_cli_test(clinical-max-memory 2
+    "^tsallis clinical: the moving image '[^']*fine-grid.mha' as read \\(4000x4000x200 voxels, 11.9 GiB\\) would bring the memory that the images take to 14.9 GiB, above the limit of 1 GiB \\(--max-memory 1G\\)"
+    ARGS clinical --manifest @fine-grid-pairs.csv --out @study --max-memory 1G --no-figures --quiet
+    ABSENT @study)
+  tsallis_cli_test(max-memory-bad-value 2
+    "^tsallis register: --max-memory must be a memory size of at least 1 MiB such as 512 \\(MiB\\), 512M or 2G, not '12x'"
+    ARGS register --fixed @grad2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --max-memory 12x
+    ABSENT @out.tfm)
   tsallis_cli_test(wrong-dimension 2 "is 2D but the moving image '[^']*grad3d.nrrd' is 3D"
     ARGS register --fixed @grad2d.nrrd --moving @grad3d.nrrd --output-transform @out.tfm ABSENT @out.tfm)
   tsallis_cli_test(q-zero 2 "^tsallis register: the entropic index q must be a number > 0, not '0'"

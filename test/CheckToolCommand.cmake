@@ -17,7 +17,10 @@
 #   truncated.nrrd (64 of 1024 bytes), nan-spacing.nrrd, inf-spacing.nrrd;  empty.EXT  0-byte files for EXT in
 #   nii nii.gz mha mhd nrrd png jpg tif bmp;  absurd-ndims.mha (NDims = 1e308, which made MetaIO read for ever),
 #   absurd-dimsize.mha (DimSize = 32 1e308);  far-spacing.mha, far-spacing.nrrd  40x40x24 images with a spacing of
-#   65536 mm along z (a grid 1.5 km long, which made the cubic resampling allocate 9 GB)
+#   65536 mm along z (a grid 1.5 km long, which made the cubic resampling allocate 9 GB);  fine-grid.mha  a header
+#   of 4000x4000x200 voxels of 0.001 mm (a field of view of 4 mm, 11.9 GiB as float) with 1024 bytes of data;
+#   huge-grid.mha  2000000^3 voxels of 1e-6 mm (28 EiB as float: above the default limit on any machine);
+#   fine-grid-pairs.csv  a clinical manifest of one pair, grad3d.nrrd and fine-grid.mha
 foreach(required TOOL WORK_DIR EXPECT_RC EXPECT_STDERR)
   if(NOT DEFINED ${required})
     message(FATAL_ERROR "CheckToolCommand.cmake needs -D${required}=...")
@@ -94,6 +97,13 @@ file(WRITE "${WORK_DIR}/far-spacing.mha"
   "ElementDataFile = LOCAL\n${_tr_volume_data}")
 file(WRITE "${WORK_DIR}/far-spacing.nrrd"
   "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 40 40 24\nspacings: 1 1 65536\nencoding: raw\n\n${_tr_volume_data}")
+file(WRITE "${WORK_DIR}/fine-grid.mha"
+  "ObjectType = Image\nNDims = 3\nDimSize = 4000 4000 200\nElementType = MET_UCHAR\n"
+  "ElementSpacing = 0.001 0.001 0.02\nElementDataFile = LOCAL\n${_tr_full_data}")
+file(WRITE "${WORK_DIR}/huge-grid.mha"
+  "ObjectType = Image\nNDims = 3\nDimSize = 2000000 2000000 2000000\nElementType = MET_UCHAR\n"
+  "ElementSpacing = 1e-6 1e-6 1e-6\nElementDataFile = LOCAL\n${_tr_full_data}")
+file(WRITE "${WORK_DIR}/fine-grid-pairs.csv" "patient,fixed,moving,gold\np1,grad3d.nrrd,fine-grid.mha,\n")
 # A MetaImage header with its data in a separate file: 64 of the 1024 bytes, or no data file at all.
 foreach(_tr_mhd short-raw missing-raw)
   file(WRITE "${WORK_DIR}/${_tr_mhd}.mhd"

@@ -128,6 +128,11 @@ AddClinicalOptions(tsallis::ArgumentParser & parser)
   parser.AddOption("bins", "N", "histogram bins per image", "64");
   parser.AddOption("transform", "NAME", "euler | versor | similarity | affine", "euler");
   parser.AddOption("pet-fwhm", "MM", "resolution matching for pet* pairs: MR 1 mm, PET this FWHM (0: off)", "0");
+  parser.AddOption("max-memory",
+                   "SIZE",
+                   "most memory the images of the --jobs registrations at once may take (MiB, or with a unit: 512M, "
+                   "2G); a pair that would need more is refused before any registration (default: half of the "
+                   "physical memory)");
   parser.AddFlag("no-figures", "no tracking charts");
   parser.AddFlag("no-overlays", "no overlay figures (one per pair: MR in grey, the moving image's edges on top)");
   parser.AddFlag("quiet", "no progress output");
@@ -251,6 +256,10 @@ tsallis::RunClinicalCommand(int argc, char * argv[])
       return 0;
     }
     ClinicalSettings settings = ReadClinicalSettings(parser);
+    // The memory is checked before any registration.
+    const MemoryLimit limit = parser.IsSet("max-memory")
+                                ? ParseMemoryLimit("max-memory", parser.GetString("max-memory"))
+                                : DefaultMemoryLimit();
     // --threads for all the command does (the phantoms too); the study shares them out among its jobs.
     const StudyThreads commandThreads(1, settings.threads, false);
     const bool         quiet = parser.GetFlag("quiet");
@@ -269,8 +278,16 @@ tsallis::RunClinicalCommand(int argc, char * argv[])
     }
     for (const auto & p : pairs) // unreadable images: one line before anything else is printed
     {
-      ReadImageInformation(p.fixed);
-      ReadImageInformation(p.moving);
+      const ImageInformation fixed = ReadImageInformation(p.fixed);
+      const ImageInformation moving = ReadImageInformation(p.moving);
+      RegistrationOptions    options = settings.registration;
+      if (settings.petFWHM > 0.0 && p.modality.rfind("pet", 0) == 0) // as RunClinicalStudy does
+      {
+        options.fixedFWHM = 1.0;
+        options.movingFWHM = settings.petFWHM;
+      }
+      const auto parallel = static_cast<unsigned int>(std::min<std::size_t>(settings.jobs, pairs.size()));
+      CheckRegistrationMemory<3>(fixed, moving, options, !parser.GetFlag("no-overlays"), parallel, limit);
     }
     std::string reason;
     settings.figures = !parser.GetFlag("no-figures") && CanRenderCharts(&reason);

@@ -4,6 +4,7 @@
 #include "tsallisImageIO.h"
 #include "tsallisFiles.h"
 #include "tsallisPictureChecks.h"
+#include "tsallisRegistration.h"
 
 #include "gdcmDirectory.h"
 #include "gdcmReader.h"
@@ -15,10 +16,13 @@
 #include "itkImageFileWriter.h"
 #include "itkImageIOFactory.h"
 #include "itkImageSeriesReader.h"
+#include "itkMultiResolutionHillClimbingRegistration.h"
 #include "itkOutputWindow.h"
+#include "itkResampleToCubicVoxelsImageFilter.h"
 
 #include <algorithm>
 #include <cctype>
+#include <cinttypes>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -27,9 +31,11 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <mutex>
 #include <regex>
 #include <sstream>
+#include <unistd.h>
 #include <zlib.h>
 
 namespace fs = std::filesystem;
@@ -847,8 +853,14 @@ GetImageDimension(const std::string & path)
 unsigned int
 GetCommonImageDimension(const std::string & fixedPath, const std::string & movingPath)
 {
-  const ImageInformation fixedInformation = ReadImageInformation(fixedPath);
-  const ImageInformation movingInformation = ReadImageInformation(movingPath);
+  return GetCommonImageDimension(ReadImageInformation(fixedPath), ReadImageInformation(movingPath));
+}
+
+unsigned int
+GetCommonImageDimension(const ImageInformation & fixedInformation, const ImageInformation & movingInformation)
+{
+  const std::string & fixedPath = fixedInformation.path;
+  const std::string & movingPath = movingInformation.path;
   CheckAtMost3D(fixedInformation);
   CheckAtMost3D(movingInformation);
   const unsigned int fixedDimension = fixedInformation.dimension;
@@ -973,5 +985,303 @@ template void
 WriteImage<2>(const itk::Image<float, 2> *, const std::string &, bool);
 template void
 WriteImage<3>(const itk::Image<float, 3> *, const std::string &, bool);
+
+// ---------------------------------------------------------------------------------------------------------
+// Memory
+
+std::string
+FormatBytes(double bytes)
+{
+  static const char * units[] = { "B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB" };
+  std::size_t         unit = 0;
+  while (bytes >= 1024.0 && unit + 1 < sizeof(units) / sizeof(units[0]))
+  {
+    bytes /= 1024.0;
+    ++unit;
+  }
+  std::ostringstream text;
+  text << std::setprecision(3) << bytes << ' ' << units[unit];
+  return text.str();
+}
+
+namespace
+{
+/** A byte count from a text file of the control-group file system, or 0 (no such file, "max", no limit). */
+std::uintmax_t
+ControlGroupLimit(const char * path)
+{
+  std::ifstream in(path);
+  std::string   text;
+  if (!(in >> text) || text.empty() || !std::isdigit(static_cast<unsigned char>(text[0])))
+  {
+    return 0;
+  }
+  return std::strtoumax(text.c_str(), nullptr, 10);
+}
+} // namespace
+
+MemoryLimit
+DefaultMemoryLimit()
+{
+  const long     pages = ::sysconf(_SC_PHYS_PAGES);
+  const long     pageSize = ::sysconf(_SC_PAGE_SIZE);
+  std::uintmax_t memory = pages > 0 && pageSize > 0 ? static_cast<std::uintmax_t>(pages) * pageSize : 0;
+  std::string    origin = "the machine's";
+  for (const char * path : { "/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes" })
+  {
+    const std::uintmax_t group = ControlGroupLimit(path);
+    if (group > 0 && (memory == 0 || group < memory))
+    {
+      memory = group;
+      origin = "the control group's";
+    }
+  }
+  if (memory == 0)
+  {
+    memory = std::uintmax_t{ 4 } << 30; // neither known: 4 GiB, a limit of 2 GiB
+    origin = "an assumed";
+  }
+  return { memory / 2,
+           "the default, half of " + origin + " " + FormatBytes(static_cast<double>(memory)) +
+             " of memory; --max-memory sets it" };
+}
+
+MemoryLimit
+ParseMemoryLimit(const std::string & optionName, const std::string & text)
+{
+  const auto fail = [&]() -> MemoryLimit {
+    throw UsageError("--" + optionName +
+                     " must be a memory size of at least 1 MiB such as 512 (MiB), 512M or 2G, not '" + text + "'");
+  };
+  char *       end = nullptr;
+  const double number = std::strtod(text.c_str(), &end);
+  if (text.empty() || end == text.c_str() || !std::isfinite(number) || !(number > 0.0))
+  {
+    return fail();
+  }
+  std::string unit = LowerCase(std::string(end));
+  if (unit.size() > 1 && unit.back() == 'b')
+  {
+    unit.pop_back(); // "MB", "MiB"
+  }
+  if (unit.size() == 2 && unit[1] == 'i')
+  {
+    unit.pop_back(); // "Mi"
+  }
+  static const std::string units = "kmgt";
+  double                   scale = 1024.0 * 1024.0; // no unit: MiB
+  if (!unit.empty())
+  {
+    const auto position = units.find(unit);
+    if (unit.size() != 1 || position == std::string::npos)
+    {
+      return fail();
+    }
+    scale = std::pow(1024.0, static_cast<double>(position + 1));
+  }
+  const double bytes = number * scale;
+  if (bytes < 1024.0 * 1024.0 || bytes > 0.5 * static_cast<double>(std::numeric_limits<std::uintmax_t>::max()))
+  {
+    return fail();
+  }
+  return { static_cast<std::uintmax_t>(bytes), "--" + optionName + " " + text };
+}
+
+namespace
+{
+double
+NumberOfVoxels(const std::vector<std::size_t> & size)
+{
+  double voxels = 1.0;
+  for (const auto n : size)
+  {
+    voxels *= static_cast<double>(n);
+  }
+  return voxels;
+}
+
+/** The images a command holds, added in the order it makes them, against a limit. */
+class MemoryTally
+{
+public:
+  MemoryTally(const MemoryLimit & limit, unsigned int parallel)
+    : m_Limit(limit)
+    , m_Parallel(std::max(1u, parallel))
+  {}
+
+  /** An image of bytes from now on, and transientBytes more while it is made. */
+  void
+  Add(const std::string & what, const std::vector<std::size_t> & size, double bytes, double transientBytes = 0.0)
+  {
+    const double total = m_Held + m_Parallel * (bytes + transientBytes);
+    if (total > static_cast<double>(m_Limit.bytes))
+    {
+      throw InputError(what + " (" + SizeText(size) + " voxels, " + FormatBytes(bytes) +
+                       ") would bring the memory that the images take to " + FormatBytes(total) +
+                       (m_Parallel > 1 ? " with " + std::to_string(m_Parallel) + " registrations at once" : "") +
+                       ", above the limit of " + FormatBytes(static_cast<double>(m_Limit.bytes)) + " (" +
+                       m_Limit.source + ")");
+    }
+    m_Held += m_Parallel * bytes;
+  }
+
+  void
+  Remove(double bytes)
+  {
+    m_Held -= m_Parallel * bytes;
+  }
+
+private:
+  MemoryLimit m_Limit;
+  double      m_Parallel;
+  double      m_Held{ 0.0 };
+};
+
+template <unsigned int VDimension>
+std::vector<std::size_t>
+CubicSize(const ImageInformation & info, double voxelSize)
+{
+  using Filter = itk::ResampleToCubicVoxelsImageFilter<itk::Image<float, VDimension>>;
+  typename itk::Image<float, VDimension>::SizeType    size;
+  typename itk::Image<float, VDimension>::SpacingType spacing;
+  for (unsigned int d = 0; d < VDimension; ++d)
+  {
+    size[d] = d < info.size.size() ? info.size[d] : 1;
+    spacing[d] = d < info.spacing.size() ? info.spacing[d] : 1.0;
+  }
+  try
+  {
+    const auto cubic = Filter::ComputeOutputSize(size, spacing, voxelSize);
+    return std::vector<std::size_t>(cubic.begin(), cubic.end());
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw InputError("the image '" + info.path + "' resampled to " + Millimetres(voxelSize) +
+                     " cubic voxels: " + ExceptionText(e));
+  }
+}
+} // namespace
+
+template <unsigned int VDimension>
+void
+CheckRegistrationMemory(const ImageInformation & fixed, const ImageInformation & moving,
+                        const RegistrationOptions & options, bool outputImage, unsigned int parallel,
+                        const MemoryLimit & limit)
+{
+  using ImageType = itk::Image<float, VDimension>;
+  using RegistrationType = itk::MultiResolutionHillClimbingRegistration<ImageType, ImageType>;
+  constexpr double floatBytes = sizeof(float);
+  // The levels and voxel size RegisterImages() runs: a preset's own levels in 2D when they were not given.
+  std::vector<double> levels = options.levels;
+  const auto          presets = RegistrationType::GetPresetScheduleNames();
+  if (options.levelsFromPreset && std::find(presets.begin(), presets.end(), options.preset) != presets.end())
+  {
+    levels = RegistrationType::GetPresetSchedule(options.preset).samplingResolutions;
+  }
+  if (levels.empty())
+  {
+    return; // VerifyRegistrationOptions() refuses it
+  }
+  const double voxelSize = options.voxelSize > 0.0 ? options.voxelSize : levels.back();
+  const bool   matching = options.fixedFWHM > 0.0 && options.movingFWHM > 0.0;
+
+  MemoryTally tally(limit, parallel);
+  // 1. The images as read: float pixels, and the file's own while they are read (ITK's reader converts another pixel
+  // type from a buffer of the file's pixels; its NIfTI reader copies even float pixels from the NIfTI library's).
+  const ImageInformation * images[2] = { &fixed, &moving };
+  const char *             names[2] = { "fixed", "moving" };
+  for (int i = 0; i < 2; ++i)
+  {
+    const auto & info = *images[i];
+    const double voxels = NumberOfVoxels(info.size);
+    tally.Add(std::string("the ") + names[i] + " image '" + info.path + "' as read",
+              info.size,
+              voxels * floatBytes,
+              voxels * info.numberOfComponents * static_cast<double>(info.componentBytes));
+  }
+  // 2. Pre-processing, the fixed image first: a blurred copy (resolution matching, and one more inside the blur),
+  // held until the cubic-voxel copy is made from it, with that filter's two blur slabs of up to 16 MiB.
+  std::vector<std::size_t> preprocessed[2];
+  double                   preprocessedBytes[2] = { 0.0, 0.0 };
+  std::vector<double>      preprocessedSpacing = fixed.spacing;
+  for (int i = 0; i < 2; ++i)
+  {
+    const auto & info = *images[i];
+    const double bytes = NumberOfVoxels(info.size) * floatBytes;
+    preprocessed[i] = info.size;
+    if (matching)
+    {
+      tally.Add(std::string("the ") + names[i] + " image '" + info.path + "' blurred to the " + names[1 - i] +
+                  " image's resolution",
+                info.size,
+                bytes,
+                bytes);
+      preprocessedBytes[i] = bytes;
+    }
+    if (options.resampleToCubicVoxels)
+    {
+      preprocessed[i] = CubicSize<VDimension>(info, voxelSize);
+      const double cubicBytes = NumberOfVoxels(preprocessed[i]) * floatBytes;
+      tally.Add(std::string("the ") + names[i] + " image '" + info.path + "' resampled to " + Millimetres(voxelSize) +
+                  " cubic voxels",
+                preprocessed[i],
+                cubicBytes,
+                2.0 * std::min(bytes, 16.0 * 1024.0 * 1024.0));
+      tally.Remove(preprocessedBytes[i]);
+      preprocessedBytes[i] = cubicBytes;
+    }
+  }
+  if (options.resampleToCubicVoxels)
+  {
+    preprocessedSpacing.assign(VDimension, voxelSize);
+  }
+  // 3. The pyramid (ITK 5.2's ImageRegistrationMethodv4): per level, the smoothed full-size copies of both images
+  // (one more while each is smoothed) and the level's sampling grid, a shrunk copy of the fixed image with the
+  // metric's fixed bins (2 bytes a voxel).
+  typename ImageType::SpacingType spacing;
+  for (unsigned int d = 0; d < VDimension; ++d)
+  {
+    spacing[d] = d < preprocessedSpacing.size() ? preprocessedSpacing[d] : 1.0;
+  }
+  const double finestSpacing = *std::min_element(spacing.Begin(), spacing.End());
+  for (std::size_t l = 0; l < levels.size(); ++l)
+  {
+    const std::string level = "level " + std::to_string(l + 1) + " (" + Millimetres(levels[l]) + ") of the pyramid";
+    double            levelBytes = 0.0;
+    if (RegistrationType::ComputeSmoothingSigma(levels[l], finestSpacing) > 0.0)
+    {
+      for (int i = 0; i < 2; ++i)
+      {
+        const double bytes = NumberOfVoxels(preprocessed[i]) * floatBytes;
+        tally.Add(std::string("the ") + names[i] + " image smoothed for " + level, preprocessed[i], bytes, bytes);
+        levelBytes += bytes;
+      }
+    }
+    const auto               factors = RegistrationType::ComputeShrinkFactors(spacing, levels[l]);
+    std::vector<std::size_t> grid(preprocessed[0].size());
+    for (std::size_t d = 0; d < grid.size(); ++d)
+    {
+      grid[d] = std::max<std::size_t>(1, preprocessed[0][d] / (d < factors.size() ? factors[d] : 1u));
+    }
+    const double gridBytes = NumberOfVoxels(grid) * (floatBytes + 2.0);
+    tally.Add("the sampling grid of " + level, grid, gridBytes);
+    tally.Remove(levelBytes + gridBytes);
+  }
+  // 4. After the registration: the moving image resampled onto the fixed grid.
+  tally.Remove(preprocessedBytes[0] + preprocessedBytes[1]);
+  if (outputImage)
+  {
+    tally.Add("the output image (the moving image resampled onto the fixed image's grid)",
+              fixed.size,
+              NumberOfVoxels(fixed.size) * floatBytes);
+  }
+}
+
+template void
+CheckRegistrationMemory<2>(const ImageInformation &, const ImageInformation &, const RegistrationOptions &, bool,
+                           unsigned int, const MemoryLimit &);
+template void
+CheckRegistrationMemory<3>(const ImageInformation &, const ImageInformation &, const RegistrationOptions &, bool,
+                           unsigned int, const MemoryLimit &);
 
 } // namespace tsallis

@@ -9,11 +9,13 @@
 
 #include "itkImage.h"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace tsallis
 {
+struct RegistrationOptions; // tsallisRegistration.h
 
 // ---------------------------------------------------------------------------------------------------------
 // Images
@@ -55,6 +57,8 @@ GetImageDimension(const std::string & path);
  * when they differ, or when it is neither 2 nor 3. */
 unsigned int
 GetCommonImageDimension(const std::string & fixedPath, const std::string & movingPath);
+unsigned int
+GetCommonImageDimension(const ImageInformation & fixedInformation, const ImageInformation & movingInformation);
 
 /** Read an image file of any format ITK reads (NIfTI, MetaImage, NRRD, PNG, ...), or a DICOM series directory
  * (the first series that itk::GDCMSeriesFileNames finds), as float pixels. RGB / RGBA pixels become their
@@ -70,6 +74,52 @@ ReadImage(const std::string & path);
 template <unsigned int VDimension>
 void
 WriteImage(const itk::Image<float, VDimension> * image, const std::string & path, bool compress = true);
+
+// ---------------------------------------------------------------------------------------------------------
+// Memory of the images a command makes, checked before any is read
+
+/** A limit on the memory that the images a command holds at once may take. The process needs more: about 62 MiB of
+ * its own (libraries, histograms, transforms), and the memory of freed images that the allocator keeps. In the
+ * registrations of utilities/record-registration-outputs.sh the peak resident memory was 62 MiB plus 1.4 to 1.5
+ * times the images' estimate (phantom CT to MR: 103 MiB estimated, 206 MiB peak; PET to MR with resolution
+ * matching: 77 and 179 MiB). */
+struct MemoryLimit
+{
+  std::uintmax_t bytes{ 0 };
+  std::string    source; ///< where the limit comes from, for the message: "--max-memory 512M" or the default's origin
+};
+
+/** The default of --max-memory: half of the machine's physical memory (sysconf), or of the memory limit of the
+ * process's control group (cgroup v2 memory.max, v1 memory.limit_in_bytes) when that is lower. */
+MemoryLimit
+DefaultMemoryLimit();
+
+/** A memory size given to optionName: a number of MiB ("512"), or a number with a binary unit, case-insensitive, an
+ * optional "i" and "B": K, M, G, T ("512M", "1.5GiB", "800kb"). Throws UsageError for anything else, zero or less
+ * than 1 MiB. */
+MemoryLimit
+ParseMemoryLimit(const std::string & optionName, const std::string & text);
+
+/** A number of bytes as "123 B", "1.5 KiB", "64 MiB", "2.81 GiB" (3 significant digits). */
+std::string
+FormatBytes(double bytes);
+
+/** Checks, from the headers alone and before any pixel is read, the images a registration of moving to fixed with
+ * these options (the levels and voxel size of RegisterImages(), resolution matching when both FWHMs are given) makes
+ * against limit; outputImage: the moving image is then resampled onto the fixed grid; parallel: registrations at
+ * once, each with its own images. They are added up in the order the registration holds them
+ * (itk::MultiResolutionHillClimbingRegistration on ITK 5.2): the two images as read (float; the file's pixels too while
+ * they are converted); per image, the blurred copy of resolution matching and the cubic-voxel copy
+ * (itk::ResampleToCubicVoxelsImageFilter's size, and its two blur slabs of up to 16 MiB); per pyramid level, the
+ * smoothed copies of both pre-processed images, one more while they are smoothed, and the level's sampling grid; then
+ * the output image. With parallel > 1 each registration's images count that many times. Throws InputError with one line
+ * naming the first image that takes the total above the limit, its size in voxels and bytes, the total and the limit.
+ */
+template <unsigned int VDimension>
+void
+CheckRegistrationMemory(const ImageInformation & fixed, const ImageInformation & moving,
+                        const RegistrationOptions & options, bool outputImage, unsigned int parallel,
+                        const MemoryLimit & limit);
 
 } // namespace tsallis
 

@@ -305,6 +305,11 @@ tsallis::RunRegisterCommand(int argc, char * argv[])
                      "known fixed -> moving transform: print it next to the result and the error at the moving "
                      "image's corners (also in the JSON)");
     parser.AddOption("threads", "N", "number of threads (default: all)");
+    parser.AddOption("max-memory",
+                     "SIZE",
+                     "most memory the images may take (MiB, or with a unit: 512M, 2G); refused before anything is "
+                     "read when the images as read, their pre-processed copies, a pyramid level's or the output "
+                     "image would need more (default: half of the physical memory)");
     parser.AddFlag("quiet", "no progress output");
     if (!parser.Parse(argc, argv))
     {
@@ -351,7 +356,19 @@ tsallis::RunRegisterCommand(int argc, char * argv[])
         CheckNotAnInput(commandName, parser.GetString(output), inputs);
       }
     }
-    const unsigned int dimension = GetCommonImageDimension(parser.GetString("fixed"), parser.GetString("moving"));
-    return dimension == 2 ? Register<2>(parser, options) : Register<3>(parser, options);
+    const MemoryLimit      limit = parser.IsSet("max-memory")
+                                     ? ParseMemoryLimit("max-memory", parser.GetString("max-memory"))
+                                     : DefaultMemoryLimit();
+    const ImageInformation fixedInformation = ReadImageInformation(parser.GetString("fixed"));
+    const ImageInformation movingInformation = ReadImageInformation(parser.GetString("moving"));
+    const unsigned int     dimension = GetCommonImageDimension(fixedInformation, movingInformation);
+    const bool             outputImage = parser.IsSet("output-image");
+    if (dimension == 2)
+    {
+      CheckRegistrationMemory<2>(fixedInformation, movingInformation, options, outputImage, 1, limit);
+      return Register<2>(parser, options);
+    }
+    CheckRegistrationMemory<3>(fixedInformation, movingInformation, options, outputImage, 1, limit);
+    return Register<3>(parser, options);
   });
 }
