@@ -274,6 +274,40 @@ if(TARGET tsallis)
   tsallis_cli_test(output-onto-input 2 "^tsallis register: refusing to write '[^']*grad2d.nrrd' over the input"
     ARGS register --fixed @grad2d.nrrd --moving @const2d.nrrd --output-transform @grad2d.nrrd
     PRESERVE @grad2d.nrrd)
+  # Every output path is checked before any work (issue 29: --output-transform into a missing directory failed only
+  # after the registration): the unreadable moving image below is not even opened.
+  tsallis_cli_test(output-directory-missing 2
+    "^tsallis register: cannot write '[^']*nowhere/out.tfm' \\(--output-transform\\): the directory '[^']*nowhere' does not exist"
+    ARGS register --fixed @grad2d.nrrd --moving @junk.nii.gz --output-transform @nowhere/out.tfm ABSENT @nowhere)
+  tsallis_cli_test(output-image-under-a-file 2
+    "^tsallis register: cannot write '[^']*grad2d.nrrd/r.nrrd' \\(--output-image\\): '[^']*grad2d.nrrd' is not a directory"
+    ARGS register --fixed @grad2d.nrrd --moving @junk.nii.gz --output-transform @out.tfm
+         --output-image @grad2d.nrrd/r.nrrd
+    ABSENT @out.tfm PRESERVE @grad2d.nrrd)
+  tsallis_cli_test(output-json-directory-missing 2
+    "^tsallis register: cannot write '[^']*nowhere/s.json' \\(--output-json\\): the directory '[^']*nowhere' does not exist"
+    ARGS register --fixed @grad2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --output-json @nowhere/s.json
+    ABSENT @out.tfm @nowhere)
+  tsallis_cli_test(output-is-a-directory 2
+    "^tsallis register: cannot write '[^']*' \\(--output-transform\\): it is a directory"
+    ARGS register --fixed @grad2d.nrrd --moving @grad2d.nrrd --output-transform @. ABSENT @out.tfm)
+  tsallis_cli_test(outputs-name-one-file 2
+    "^tsallis register: --output-json '[^']*out.tfm' and --output-transform name the same file"
+    ARGS register --fixed @grad2d.nrrd --moving @grad2d.nrrd --output-transform @out.tfm --output-json @./out.tfm
+    ABSENT @out.tfm)
+  tsallis_cli_test(phantom-out-under-a-file 2
+    "^tsallis phantom: the output directory '[^']*grad2d.nrrd/phantom' cannot be created: '[^']*grad2d.nrrd' is not a directory"
+    ARGS phantom --out @grad2d.nrrd/phantom PRESERVE @grad2d.nrrd)
+  tsallis_cli_test(capture-range-out-under-a-file 2
+    "^tsallis capture-range: --out '[^']*grad2d.nrrd/study' cannot be created: '[^']*grad2d.nrrd' is not a directory"
+    ARGS capture-range --fixed @grad3d.nrrd --moving @junk.nii.gz --truth @far.tfm --out @grad2d.nrrd/study
+    PRESERVE @grad2d.nrrd)
+  tsallis_cli_test(clinical-out-is-a-file 2
+    "^tsallis clinical: --out '[^']*grad2d.nrrd' exists and is not a directory"
+    ARGS clinical --phantoms 1 --out @grad2d.nrrd PRESERVE @grad2d.nrrd)
+  tsallis_cli_test(overlap-out-under-a-file 2
+    "^tsallis overlap: the output directory '[^']*grad2d.nrrd/study' cannot be created: '[^']*grad2d.nrrd' is not a directory"
+    ARGS overlap --out @grad2d.nrrd/study --no-figures PRESERVE @grad2d.nrrd)
   tsallis_cli_test(overlap-missing-out 2 "^tsallis overlap: --out is required" ARGS overlap)
   tsallis_cli_test(overlap-bad-q 2 "^tsallis overlap: --q must be a comma-separated list of numbers greater than 0"
     ARGS overlap --out @study --q 1,0 ABSENT @study)

@@ -20,7 +20,8 @@
 // truncated slice), runs the built tsallis binary on it and checks the tool's contract: exit code 2, one line on
 // stderr that names the file and the problem (ITK's, NIfTI's, GDCM's, libpng's, libjpeg's and libtiff's own
 // warnings folded into it, not printed above it), no output written, every input unchanged. The text formats' cases
-// and the empty files of every format are CLI tests (test/CheckToolCommand.cmake).
+// and the empty files of every format are CLI tests (test/CheckToolCommand.cmake). The last cases bound the time and
+// the memory of a refusal.
 #include "itkGDCMImageIO.h"
 #include "itkImageFileWriter.h"
 #include "itkImageRegionIteratorWithIndex.h"
@@ -30,7 +31,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -40,6 +43,7 @@
 #include <map>
 #include <regex>
 #include <sstream>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -489,4 +493,150 @@ TEST_P(TsallisToolMalformedInput, RefusedWithOneLineAndNothingWritten)
 
 INSTANTIATE_TEST_SUITE_P(Cases, TsallisToolMalformedInput, testing::ValuesIn(cases),
                          [](const testing::TestParamInfo<MalformedCase> & caseInfo) { return caseInfo.param.name; });
+
+// ---------------------------------------------------------------------------------------------------------
+// Bounded resources (issue 29): the three inputs that made 'tsallis register' hang, allocate more than 9 GB, or fail
+// only after the registration are refused with exit code 2 and one line, within 5 s and under 200 MB of peak
+// resident memory (measured on the child process with wait4).
+
+/** A 40 x 40 x 24 MetaImage of bytes (a smooth pattern) with the given NDims and ElementSpacing fields. */
+void
+WriteMetaVolume(const fs::path & path, const std::string & dimensions, const std::string & spacing)
+{
+  std::string data;
+  for (int z = 0; z < 24; ++z)
+  {
+    for (int y = 0; y < 40; ++y)
+    {
+      for (int x = 0; x < 40; ++x)
+      {
+        data += static_cast<char>(10 * ((7 * x + 3 * y + 5 * z) % 17));
+      }
+    }
+  }
+  WriteBytes(path,
+             "ObjectType = Image\nNDims = " + dimensions + "\nDimSize = 40 40 24\nElementType = MET_UCHAR\n" +
+               "ElementSpacing = " + spacing + "\nElementDataFile = LOCAL\n" + data);
+}
+
+/** The same volume as a NRRD with the given spacings. */
+void
+WriteNrrdVolume(const fs::path & path, const std::string & spacing)
+{
+  const std::string meta = ReadBytes(path.parent_path() / "fixed.mha");
+  WriteBytes(path,
+             "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 40 40 24\nspacings: " + spacing + "\nencoding: raw\n\n" +
+               meta.substr(meta.size() - 40 * 40 * 24));
+}
+
+struct BoundedCase
+{
+  const char * name;
+  /** Writes the moving image (dir/fixed.mha is there already); returns the arguments after the images. */
+  std::function<std::vector<std::string>(const fs::path &)> make;
+  /** The whole line on stderr, after "tsallis register: " (a regular expression; @ stands for the directory). */
+  const char * message;
+};
+
+std::ostream &
+operator<<(std::ostream & os, const BoundedCase & c)
+{
+  return os << c.name;
+}
+
+const BoundedCase boundedCases[] = {
+  { "MetaImageWithAbsurdNDims", // MetaIO read numbers for ever: no answer after 120 s
+    [](const fs::path & dir) {
+      WriteMetaVolume(dir / "moving.mha", "1e308", "1 1 1");
+      return std::vector<std::string>{ "--output-transform", (dir / "out.tfm").string() };
+    },
+    "cannot read image '@/moving.mha': its header field NDims = 1e308 is not a whole number of dimensions from 1 to "
+    "10" },
+  { "MetaImageWithAFarSpacing", // the cubic resampling built a grid 1.5 km long: more than 9 GB within a minute
+    [](const fs::path & dir) {
+      WriteMetaVolume(dir / "moving.mha", "3", "1 1 65536");
+      return std::vector<std::string>{ "--output-transform", (dir / "out.tfm").string() };
+    },
+    R"(cannot read image '@/moving.mha': its field of view along axis 2 is 1.57286e\+06 mm \(24 voxels of 65536 )"
+    R"(mm\), more than the 5000 mm that any image the tool reads may span \(is the spacing in its header wrong\?\))" },
+  { "NrrdWithAFarSpacing",
+    [](const fs::path & dir) {
+      WriteNrrdVolume(dir / "moving.nrrd", "1 1 65536");
+      return std::vector<std::string>{ "--output-transform", (dir / "out.tfm").string() };
+    },
+    R"(cannot read image '@/moving.nrrd': its field of view along axis 2 is 1.57286e\+06 mm \(24 voxels of 65536 )"
+    R"(mm\), more than the 5000 mm that any image the tool reads may span \(is the spacing in its header wrong\?\))" },
+  { "OutputTransformIntoAMissingDirectory", // refused only after the registration
+    [](const fs::path & dir) {
+      WriteMetaVolume(dir / "moving.mha", "3", "1 1 1");
+      return std::vector<std::string>{ "--output-transform", (dir / "missing" / "out.tfm").string() };
+    },
+    R"(cannot write '@/missing/out.tfm' \(--output-transform\): the directory '@/missing' does not exist)" },
+};
+
+class TsallisToolBoundedResources : public testing::TestWithParam<BoundedCase>
+{};
+
+TEST_P(TsallisToolBoundedResources, RefusedWithinFiveSecondsAndUnder200MB)
+{
+  const BoundedCase & c = GetParam();
+  const fs::path      dir = CaseDirectory(c.name);
+  WriteMetaVolume(dir / "fixed.mha", "3", "1 1 1");
+  const auto     extra = c.make(dir);
+  const fs::path moving = fs::exists(dir / "moving.nrrd") ? dir / "moving.nrrd" : dir / "moving.mha";
+  const auto     before = Snapshot(dir);
+
+  std::vector<std::string> arguments{ TSALLIS_TOOL, "register",      "--fixed", (dir / "fixed.mha").string(),
+                                      "--moving",   moving.string(), "--quiet" };
+  arguments.insert(arguments.end(), extra.begin(), extra.end());
+  const fs::path err = dir.parent_path() / (std::string(c.name) + ".stderr");
+  const auto     start = std::chrono::steady_clock::now();
+  const pid_t    child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0)
+  {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen(err.c_str(), "w", stderr);
+    std::vector<char *> argv;
+    for (auto & a : arguments)
+    {
+      argv.push_back(a.data());
+    }
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    std::_Exit(127);
+  }
+  int           status = 0;
+  struct rusage usage
+  {};
+  ASSERT_EQ(::wait4(child, &status, 0, &usage), child);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double peakMiB = usage.ru_maxrss / 1024.0; // ru_maxrss is in KiB on Linux
+  std::cout << c.name << ": exit " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1) << ", " << seconds << " s, "
+            << peakMiB << " MiB peak resident\n";
+
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_LT(seconds, 5.0);
+  EXPECT_LT(peakMiB, 200.0);
+  const std::string stderrText = ReadBytes(err);
+  ASSERT_FALSE(stderrText.empty());
+  EXPECT_EQ(std::count(stderrText.begin(), stderrText.end(), '\n'), 1) << stderrText;
+  const std::string line = stderrText.substr(0, stderrText.find('\n'));
+  std::string       expected = std::string("tsallis register: ") + c.message;
+  const std::string directory = std::regex_replace(dir.string(), std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)");
+  for (auto at = expected.find('@'); at != std::string::npos; at = expected.find('@', at + directory.size()))
+  {
+    expected.replace(at, 1, directory);
+  }
+  EXPECT_TRUE(std::regex_match(line, std::regex(expected))) << line << "\n  expected: " << expected;
+  EXPECT_FALSE(fs::exists(dir / "out.tfm"));
+  EXPECT_FALSE(fs::exists(dir / "missing"));
+  EXPECT_EQ(Snapshot(dir), before) << "an input was changed, or a file was written";
+  fs::remove_all(dir);
+  fs::remove(err);
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, TsallisToolBoundedResources, testing::ValuesIn(boundedCases),
+                         [](const testing::TestParamInfo<BoundedCase> & caseInfo) { return caseInfo.param.name; });
 } // namespace

@@ -29,6 +29,7 @@ tsallis::RunCaptureRangeCommand(int argc, char * argv[])
     {
       return 0;
     }
+    CheckOutputDirectory(commandName, "out", options.outputDirectory);
     const std::vector<std::string> inputs{ options.fixedPath, options.movingPath, options.truthPath };
     for (const char * name : { "capture_options.json", "capture.csv", "capture_table.md" })
     {

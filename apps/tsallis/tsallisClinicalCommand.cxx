@@ -256,7 +256,8 @@ tsallis::RunClinicalCommand(int argc, char * argv[])
       return 0;
     }
     ClinicalSettings settings = ReadClinicalSettings(parser);
-    // The memory is checked before any registration.
+    // The output directory is checked before anything is read or synthesised, the memory before any registration.
+    CheckOutputDirectory(commandName, "out", settings.outputDirectory);
     const MemoryLimit limit = parser.IsSet("max-memory")
                                 ? ParseMemoryLimit("max-memory", parser.GetString("max-memory"))
                                 : DefaultMemoryLimit();

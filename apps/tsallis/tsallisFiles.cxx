@@ -8,6 +8,7 @@
 #include "itkTransformFileWriter.h"
 
 #include <atomic>
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -73,18 +74,133 @@ CheckNotAnInput(const std::string & commandName, const std::string & outputPath,
   }
 }
 
+namespace
+{
+/** Why the process may not create files in an existing directory, or an empty string. */
+std::string
+NotWritable(const fs::path & directory)
+{
+  if (::access(directory.c_str(), W_OK | X_OK) != 0)
+  {
+    return std::strerror(errno);
+  }
+  return {};
+}
+
+/** The nearest ancestor of path (itself included) that exists. */
+fs::path
+NearestExisting(const fs::path & path)
+{
+  std::error_code ec;
+  fs::path        existing = fs::absolute(path, ec);
+  while (!existing.empty() && !fs::exists(existing, ec) && existing != existing.parent_path())
+  {
+    existing = existing.parent_path();
+  }
+  return existing;
+}
+
+/** Why the process cannot (create and) write into a directory, or an empty string: "'<directory>' exists and is not
+ * a directory", "'<directory>' cannot be created: '<ancestor>' is not a directory", "cannot write into '<dir>'
+ * (Permission denied)". */
+std::string
+DirectoryProblem(const std::string & directory)
+{
+  std::error_code ec;
+  if (fs::exists(directory, ec))
+  {
+    if (!fs::is_directory(directory, ec))
+    {
+      return "'" + directory + "' exists and is not a directory";
+    }
+    const std::string reason = NotWritable(directory);
+    return reason.empty() ? std::string() : "cannot write into '" + directory + "' (" + reason + ")";
+  }
+  const fs::path existing = NearestExisting(directory);
+  if (!fs::is_directory(existing, ec))
+  {
+    return "'" + directory + "' cannot be created: '" + existing.string() + "' is not a directory";
+  }
+  const std::string reason = NotWritable(existing);
+  return reason.empty()
+           ? std::string()
+           : "'" + directory + "' cannot be created: cannot write into '" + existing.string() + "' (" + reason + ")";
+}
+} // namespace
+
+void
+CheckOutputFile(const std::string & commandName, const std::string & optionName, const std::string & outputPath,
+                const std::vector<std::string> & inputs)
+{
+  const auto fail = [&](const std::string & problem) {
+    throw UsageError(commandName + ": cannot write '" + outputPath + "' (--" + optionName + "): " + problem);
+  };
+  if (outputPath.empty())
+  {
+    fail("no file name given");
+  }
+  std::error_code ec;
+  if (fs::is_directory(outputPath, ec))
+  {
+    fail("it is a directory");
+  }
+  const fs::path directory = fs::path(outputPath).parent_path();
+  const fs::path where = directory.empty() ? fs::path(".") : directory;
+  if (!fs::exists(where, ec))
+  {
+    fail("the directory '" + where.string() + "' does not exist");
+  }
+  if (!fs::is_directory(where, ec))
+  {
+    fail("'" + where.string() + "' is not a directory");
+  }
+  const std::string reason = NotWritable(where);
+  if (!reason.empty())
+  {
+    fail("cannot write into the directory '" + where.string() + "' (" + reason + ")");
+  }
+  CheckNotAnInput(commandName, outputPath, inputs);
+}
+
+void
+CheckOutputDirectory(const std::string & commandName, const std::string & optionName, const std::string & directory)
+{
+  if (directory.empty())
+  {
+    throw UsageError(commandName + ": --" + optionName + " needs a directory");
+  }
+  const std::string problem = DirectoryProblem(directory);
+  if (!problem.empty())
+  {
+    throw UsageError(commandName + ": --" + optionName + " " + problem);
+  }
+}
+
 void
 CreateDirectories(const std::string & directory)
 {
   std::error_code ec;
-  if (directory.empty() || fs::is_directory(directory, ec))
+  if (directory.empty())
   {
     return;
   }
-  fs::create_directories(directory, ec);
-  if (ec || !fs::is_directory(directory))
+  if (!fs::is_directory(directory, ec))
   {
-    throw std::runtime_error("cannot create the directory '" + directory + "': " + ec.message());
+    const std::string problem = DirectoryProblem(directory);
+    if (!problem.empty())
+    {
+      throw UsageError("the output directory " + problem);
+    }
+    fs::create_directories(directory, ec);
+    if (ec || !fs::is_directory(directory, ec))
+    {
+      throw UsageError("cannot create the directory '" + directory + "': " + ec.message());
+    }
+  }
+  const std::string reason = NotWritable(directory);
+  if (!reason.empty())
+  {
+    throw UsageError("cannot write into the output directory '" + directory + "' (" + reason + ")");
   }
 }
 

@@ -25,13 +25,29 @@ void
 CheckNotAnInput(const std::string & commandName, const std::string & outputPath,
                 const std::vector<std::string> & inputPaths);
 
+/** Checks, before any work starts, that a command can write the file outputPath (given to optionName, for the
+ * message): its directory exists and is a directory the process may write into, the path is not a directory, and it
+ * is not one of the inputs (CheckNotAnInput). Throws UsageError("<commandName>: cannot write '<output>'
+ * (--<option>): the directory '<directory>' does not exist"), and likewise for the other cases. */
+void
+CheckOutputFile(const std::string & commandName, const std::string & optionName, const std::string & outputPath,
+                const std::vector<std::string> & inputPaths);
+
+/** Checks, before any work starts, that a command can write into the directory given to optionName: it is a
+ * directory the process may write into, or it does not exist yet and can be created (its nearest existing ancestor
+ * is such a directory). Creates nothing. Throws UsageError for a path that exists and is not a directory (an input
+ * file, for example), that lies under a file, or whose directory may not be written into. */
+void
+CheckOutputDirectory(const std::string & commandName, const std::string & optionName, const std::string & directory);
+
 /** Write a file completely or not at all: writeTo(temporaryPath) writes a temporary file in the SAME directory
  * whose name ends like outputPath (so ITK picks the same format from the extension), which is then renamed over
  * outputPath. On any exception the temporary file is removed and the exception rethrown. */
 void
 WriteAtomically(const std::string & outputPath, const std::function<void(const std::string &)> & writeTo);
 
-/** Create the directory (and its parents) when needed; throws std::runtime_error on failure. */
+/** Create the directory (and its parents) when needed. Throws UsageError when it cannot be created (a file in the
+ * way) or may not be written into: a wrong output directory on the command line. */
 void
 CreateDirectories(const std::string & directory);
 

@@ -24,6 +24,7 @@
 #include "itkMultiThreaderBase.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
@@ -287,7 +288,7 @@ tsallis::RunRegisterCommand(int argc, char * argv[])
     parser.AddOption("output-json", "FILE", "also write a JSON summary");
     parser.AddOption("transform", "NAME", "euler | versor | similarity | affine", "euler");
     parser.AddOption("bins", "N", "histogram bins per image (>= 2)", "64");
-    AddScheduleOptions(parser, "levels");
+    AddScheduleOptions(parser, "levels", "accurate");
     parser.AddOption("fixed-fwhm",
                      "MM",
                      "fixed image resolution (FWHM mm, or mr|ct|pet); with --moving-fwhm "
@@ -349,11 +350,24 @@ tsallis::RunRegisterCommand(int argc, char * argv[])
                                            parser.IsSet("initial-transform") ? parser.GetString("initial-transform")
                                                                              : std::string(),
                                            parser.IsSet("truth") ? parser.GetString("truth") : std::string() };
+    // Every output is checked before any work: its directory writable, not an input, not another output.
+    std::vector<std::pair<std::string, std::filesystem::path>> outputs;
     for (const char * output : { "output-transform", "output-image", "output-json" })
     {
       if (parser.IsSet(output))
       {
-        CheckNotAnInput(commandName, parser.GetString(output), inputs);
+        CheckOutputFile(commandName, output, parser.GetString(output), inputs);
+        std::error_code ec;
+        const auto path = std::filesystem::weakly_canonical(std::filesystem::absolute(parser.GetString(output)), ec);
+        for (const auto & [other, otherPath] : outputs)
+        {
+          if (path == otherPath)
+          {
+            parser.Fail("--" + std::string(output) + " '" + parser.GetString(output) + "' and --" + other +
+                        " name the same file");
+          }
+        }
+        outputs.emplace_back(output, path);
       }
     }
     const MemoryLimit      limit = parser.IsSet("max-memory")

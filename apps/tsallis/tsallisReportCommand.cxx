@@ -20,6 +20,7 @@
 #include "tsallisCommon.h"
 #include "tsallisReport.h"
 
+#include <filesystem>
 #include <iostream>
 
 int
@@ -35,6 +36,13 @@ tsallis::RunReportCommand(int argc, char * argv[])
     if (!parser.Parse(argc, argv))
     {
       return 0;
+    }
+    // The page is written into the study directory: checked before the tables are read (a missing directory is
+    // refused by WriteReport, naming it as the study to read).
+    if (std::filesystem::is_directory(parser.GetString("out")))
+    {
+      CheckOutputFile(
+        "tsallis report", "out", (std::filesystem::path(parser.GetString("out")) / "report.md").string(), {});
     }
     const std::string path = WriteReport(parser.GetString("out"), parser.GetString("title"));
     std::cout << "tsallis report: wrote " << path << std::endl;
