@@ -187,6 +187,7 @@ public:
     double              matchedBorderExclusion{ 0.0 };
     double              finalRefinementDivisor{ 0.0 };
     bool                quadratureResolution{ false };
+    bool                blurToMatch{ true };
   };
 
   /** The named schedules:
@@ -195,10 +196,14 @@ public:
    * - "fast": in 3D 4, 2 mm, final step 2/32 mm, 2 mm voxels (about a quarter of the paper's samples at each level
    *   and three fewer halvings of the last step); in 2D 4, 1.5 mm, final step 1.5/32 mm, 1.5 mm pixels, because a
    *   2 mm grid leaves a 256 x 256 mm slice 16384 samples for the 4096 cells of a 64 x 64 joint histogram. Both
-   *   take voxel sizes into the effective resolution in quadrature (QuadratureResolution), exclude a border of 5
-   *   matching sigmas after resolution matching (MatchedBorderExclusion) and end with a parabolic refinement over
-   *   a quarter of the finest resolution (FinalRefinementDivisor 4). See the README's
-   *   comparison with elastix for its time and accuracy.
+   *   take voxel sizes into the effective resolution in quadrature (QuadratureResolution), do not blur the sharper
+   *   image when resolutions are given (BlurToMatch off) but leave out its border of 2 matching sigmas
+   *   (MatchedBorderExclusion), and end with a parabolic refinement over a quarter of the finest resolution
+   *   (FinalRefinementDivisor 4);
+   * - "accurate": the paper's levels and steps (6, 3, 1.5 mm, final step 1.5/256 mm), no matching blur with a border
+   *   of 3 matching sigmas left out, and the parabolic refinement over 1.5/4 mm.
+   * The fast and accurate values were chosen on phantoms of two generators (colin-rire, fuzzy) and then measured on
+   * a third that no choice was made on (modern): see the README's "Accuracy across phantom generators".
    * Throws itk::ExceptionObject for any other name. */
   static Schedule
   GetPresetSchedule(const std::string & name);
@@ -263,10 +268,22 @@ public:
    * along every axis that keeps at least half its voxels. The blur there used intensities beyond the image (ITK's
    * zero-flux boundary), which the other, truly blurred modality does not show; on the phantom's thin MR slab
    * (26 slices of 4 mm, blurred to PET resolution) those end slices pull the PET about 1 mm along z.
-   * Default 0 (off, the paper's); must be finite and >= 0. Images that are not blurred are not cropped. */
+   * Default 0 (off, the paper's); must be finite and >= 0. Images that resolution matching would not blur are not
+   * cropped; with BlurToMatch off, the sharper image is cropped by the same margin without being blurred. */
   void
   SetMatchedBorderExclusion(double sigmas);
   itkGetConstMacro(MatchedBorderExclusion, double);
+
+  /** Whether resolution matching blurs the sharper image (default on, the paper's). Off, the images keep their own
+   * resolutions, and resolution matching only decides the border that MatchedBorderExclusion leaves out of the
+   * sharper image: the margin \f$\lceil k\sigma_d / s_d \rceil\f$ of the blur that would have matched it, where the
+   * blurrier image's values depend on anatomy beyond the sharper image's field of view (a thin MR slab against a
+   * PET of 12 mm axial resolution). Measured on the validation corpus (README, "Accuracy across phantom
+   * generators"): for PET the Gaussian blur of the MR biases the optimum by about 1 mm, mostly along the slab's axis,
+   * the more so the more the assumed PET FWHM overestimates the real one. */
+  itkSetMacro(BlurToMatch, bool);
+  itkGetConstMacro(BlurToMatch, bool);
+  itkBooleanMacro(BlurToMatch);
 
   /** When positive and the optimiser is a HillClimbingOptimizerv4, the last level ends with the optimiser's
    * parabolic refinement over \f$\pm r_{\mathrm{last}} / D\f$ mm (HillClimbingOptimizerv4::
@@ -380,6 +397,7 @@ private:
   double                                      m_MatchedBorderExclusion{ 0.0 };
   double                                      m_FinalRefinementDivisor{ 0.0 };
   bool                                        m_QuadratureResolution{ false };
+  bool                                        m_BlurToMatch{ true };
   double                                      m_FixedImageFWHM{ 0.0 };
   double                                      m_MovingImageFWHM{ 0.0 };
 

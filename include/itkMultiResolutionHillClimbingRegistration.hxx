@@ -106,16 +106,20 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetPresetSch
   if (name == "fast")
   {
     const double finest = ImageDimension == 2 ? 1.5 : 2.0;
-    return Schedule{ "fast", { 4.0, finest }, 32.0, 0.0, 5.0, 4.0, true };
+    return Schedule{ "fast", { 4.0, finest }, 32.0, 0.0, 2.0, 4.0, true, false };
   }
-  itkGenericExceptionMacro("Unknown schedule preset '" << name << "': the presets are paper and fast.");
+  if (name == "accurate")
+  {
+    return Schedule{ "accurate", { 6.0, 3.0, 1.5 }, 256.0, 0.0, 3.0, 4.0, false, false };
+  }
+  itkGenericExceptionMacro("Unknown schedule preset '" << name << "': the presets are paper, fast and accurate.");
 }
 
 template <typename TFixedImage, typename TMovingImage>
 std::vector<std::string>
 MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetPresetScheduleNames()
 {
-  return { "paper", "fast" };
+  return { "paper", "fast", "accurate" };
 }
 
 template <typename TFixedImage, typename TMovingImage>
@@ -138,6 +142,7 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::SetSchedule(
   this->SetMatchedBorderExclusion(schedule.matchedBorderExclusion);
   this->SetFinalRefinementDivisor(schedule.finalRefinementDivisor);
   this->SetQuadratureResolution(schedule.quadratureResolution);
+  this->SetBlurToMatch(schedule.blurToMatch);
 }
 
 template <typename TFixedImage, typename TMovingImage>
@@ -182,7 +187,7 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetPresetSch
         preset.finalStepDivisor == schedule.finalStepDivisor && preset.voxelSize == schedule.voxelSize &&
         preset.matchedBorderExclusion == schedule.matchedBorderExclusion &&
         preset.finalRefinementDivisor == schedule.finalRefinementDivisor &&
-        preset.quadratureResolution == schedule.quadratureResolution)
+        preset.quadratureResolution == schedule.quadratureResolution && preset.blurToMatch == schedule.blurToMatch)
     {
       return name;
     }
@@ -200,7 +205,8 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetSchedule(
                     m_VoxelSize,
                     m_MatchedBorderExclusion,
                     m_FinalRefinementDivisor,
-                    m_QuadratureResolution };
+                    m_QuadratureResolution,
+                    m_BlurToMatch };
   current.name = GetPresetScheduleName(current);
   return current;
 }
@@ -326,7 +332,7 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Preprocess(
       target[d] = std::max(source[d], this->EffectiveResolution(otherFWHM, otherSpacing[d]));
       blur = blur || target[d] > source[d];
     }
-    if (blur)
+    if (blur && m_BlurToMatch)
     {
       auto match = MatchType::New();
       match->SetInput(result);
@@ -335,10 +341,10 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Preprocess(
       match->Update();
       result = match->GetOutput();
       result->DisconnectPipeline();
-      if (m_MatchedBorderExclusion > 0.0)
-      {
-        result = this->ExcludeBorder(result, MatchType::ComputeSigmas(source, target));
-      }
+    }
+    if (blur && m_MatchedBorderExclusion > 0.0)
+    {
+      result = this->ExcludeBorder(result, MatchType::ComputeSigmas(source, target));
     }
   }
   if (m_ResampleToCubicVoxels)
@@ -640,6 +646,7 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::PrintSelf(st
   os << indent << "MatchedBorderExclusion: " << m_MatchedBorderExclusion << std::endl;
   os << indent << "FinalRefinementDivisor: " << m_FinalRefinementDivisor << std::endl;
   os << indent << "QuadratureResolution: " << m_QuadratureResolution << std::endl;
+  os << indent << "BlurToMatch: " << m_BlurToMatch << std::endl;
   os << indent << "FixedImageFWHM: " << m_FixedImageFWHM << std::endl;
   os << indent << "MovingImageFWHM: " << m_MovingImageFWHM << std::endl;
   os << indent << "PreprocessedFixedImage: " << m_PreprocessedFixedImage.GetPointer() << std::endl;

@@ -19,6 +19,7 @@
 
 #include "itkEuler2DTransform.h"
 #include "itkImage.h"
+#include "itkImageRegionConstIteratorWithIndex.h"
 #include "itkImageRegionIteratorWithIndex.h"
 #include "itkImageRegistrationMethodv4.h"
 #include "itkMultiThreaderBase.h"
@@ -945,10 +946,23 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
     itk::MultiResolutionHillClimbingRegistration<itk::Image<float, 3>>::GetPresetSchedule("fast").samplingResolutions;
   EXPECT_EQ(fast3D, std::vector<double>({ 4.0, 2.0 }));
   EXPECT_EQ(fast.finalStepDivisor, 32.0);
-  EXPECT_EQ(fast.matchedBorderExclusion, 5.0);
+  EXPECT_EQ(fast.matchedBorderExclusion, 2.0);
   EXPECT_EQ(fast.finalRefinementDivisor, 4.0);
   EXPECT_TRUE(fast.quadratureResolution);
-  EXPECT_EQ(RegistrationType::GetPresetScheduleNames(), std::vector<std::string>({ "paper", "fast" }));
+  EXPECT_FALSE(fast.blurToMatch);
+  EXPECT_TRUE(paper.blurToMatch);
+  const auto accurate = RegistrationType::GetPresetSchedule("accurate");
+  EXPECT_EQ(accurate.samplingResolutions, paper.samplingResolutions);
+  EXPECT_EQ(accurate.finalStepDivisor, 256.0);
+  EXPECT_EQ(accurate.matchedBorderExclusion, 3.0);
+  EXPECT_EQ(accurate.finalRefinementDivisor, 4.0);
+  EXPECT_FALSE(accurate.quadratureResolution);
+  EXPECT_FALSE(accurate.blurToMatch);
+  EXPECT_EQ(RegistrationType::GetPresetScheduleName(accurate), "accurate");
+  auto blurred = accurate;
+  blurred.blurToMatch = true;
+  EXPECT_EQ(RegistrationType::GetPresetScheduleName(blurred), "custom");
+  EXPECT_EQ(RegistrationType::GetPresetScheduleNames(), std::vector<std::string>({ "paper", "fast", "accurate" }));
   EXPECT_THROW(RegistrationType::GetPresetSchedule("quick"), itk::ExceptionObject);
 
   // The name comes from the values, not from the schedule's own name.
@@ -976,7 +990,8 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
   registration->SetSchedule(fast);
   EXPECT_EQ(registration->GetSamplingResolutions(), fast.samplingResolutions);
   EXPECT_EQ(registration->GetFinalStepDivisor(), 32.0);
-  EXPECT_EQ(registration->GetMatchedBorderExclusion(), 5.0);
+  EXPECT_EQ(registration->GetMatchedBorderExclusion(), 2.0);
+  EXPECT_FALSE(registration->GetBlurToMatch());
   EXPECT_EQ(registration->GetFinalRefinementDivisor(), 4.0);
   EXPECT_TRUE(registration->GetQuadratureResolution());
   EXPECT_EQ(registration->GetSchedule().name, "fast");
@@ -1073,6 +1088,57 @@ TEST(MultiResolutionHillClimbingRegistration, MatchedBorderExclusionCropsTheBlur
   EXPECT_EQ(registration->GetPreprocessedFixedImage()->GetLargestPossibleRegion().GetSize(), size);
 }
 
+// With BlurToMatch off, resolution matching blurs nothing but still decides the border left out of the sharper
+// image: the same ceil(k sigma_d / s_d) margin, and every kept pixel equals the input pixel at the same point.
+TEST(MultiResolutionHillClimbingRegistration, BlurToMatchOffKeepsValuesAndCropsTheSameBorder)
+{
+  using RegistrationType = itk::MultiResolutionHillClimbingRegistration<ImageType, ImageType>;
+  const auto fixed = MakeBlob(24.0, 22.0, 1.0);
+  const auto moving = MakeBlob(25.0, 22.0, 1.0);
+  const auto size = fixed->GetLargestPossibleRegion().GetSize();
+  for (bool blurToMatch : { true, false })
+  {
+    auto registration = RegistrationType::New();
+    EXPECT_TRUE(registration->GetBlurToMatch()); // the paper's default
+    registration->SetFixedImage(fixed);
+    registration->SetMovingImage(moving);
+    registration->SetMetric(itk::NormalizedTsallisMutualInformationImageToImageMetricv4<ImageType>::New());
+    registration->SetSamplingResolutions({ 4.0, 2.0 });
+    registration->SetFinalStepDivisor(4.0);
+    registration->SetResampleToCubicVoxels(false);
+    registration->SetFixedImageFWHM(1.0);
+    registration->SetMovingImageFWHM(4.0);
+    registration->SetMatchedBorderExclusion(2.0);
+    registration->SetBlurToMatch(blurToMatch);
+    registration->Update();
+    // sigma = sqrt(4^2 - 1^2) / 2.3548 = 1.645 mm: 2 sigmas are 4 pixels of 1 mm.
+    const auto * preprocessed = registration->GetPreprocessedFixedImage();
+    const auto   region = preprocessed->GetLargestPossibleRegion();
+    EXPECT_EQ(region.GetSize(0), size[0] - 8);
+    EXPECT_EQ(region.GetSize(1), size[1] - 8);
+    double largestChange = 0.0;
+    for (itk::ImageRegionConstIteratorWithIndex<ImageType> it(preprocessed, region); !it.IsAtEnd(); ++it)
+    {
+      // The input pixel at the same physical point (the crop moves the origin, not the index start).
+      ImageType::PointType point;
+      preprocessed->TransformIndexToPhysicalPoint(it.GetIndex(), point);
+      ImageType::IndexType index;
+      ASSERT_TRUE(fixed->TransformPhysicalPointToIndex(point, index));
+      largestChange = std::max(largestChange, std::abs(static_cast<double>(it.Get() - fixed->GetPixel(index))));
+    }
+    if (blurToMatch)
+    {
+      EXPECT_GT(largestChange, 0.05);
+    }
+    else
+    {
+      EXPECT_EQ(largestChange, 0.0);
+    }
+    EXPECT_EQ(registration->GetSchedule().blurToMatch, blurToMatch);
+    EXPECT_EQ(registration->GetPreprocessedMovingImage()->GetLargestPossibleRegion().GetSize(), size);
+  }
+}
+
 // The fast schedule recovers a shift the test applied itself, with the same result for 1 and 2 threads (nearest-bin
 // histograms are integer sums, so the values, and hence the path, do not depend on the work split).
 TEST(MultiResolutionHillClimbingRegistration, FastScheduleRecoversAKnownShiftForAnyThreadCount)
@@ -1107,11 +1173,11 @@ TEST(MultiResolutionHillClimbingRegistration, FastScheduleRecoversAKnownShiftFor
       EXPECT_NE(last.stopCondition.find("parabolic refinement"), std::string::npos) << last.stopCondition;
       if (matched)
       {
-        // 5 sigmas of sqrt(17 - 2) / 2.3548 mm = 8.22 mm: 9 pixels of 1 mm off each side, before the 1.5 mm
+        // 2 sigmas of sqrt(17 - 2) / 2.3548 mm = 3.29 mm: 4 pixels of 1 mm off each side, before the 1.5 mm
         // resampling.
         const auto size = registration->GetPreprocessedFixedImage()->GetLargestPossibleRegion().GetSize();
         const auto spacing = registration->GetPreprocessedFixedImage()->GetSpacing();
-        EXPECT_NEAR(size[0] * spacing[0], 48.0 - 18.0, 1.5);
+        EXPECT_NEAR(size[0] * spacing[0], 48.0 - 8.0, 1.5);
       }
       const auto * transform = registration->GetTransform();
       // Fixed -> moving: the translation of the blob centre.

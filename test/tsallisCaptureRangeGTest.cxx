@@ -321,7 +321,8 @@ TEST(TsallisCaptureRange, DefaultMeasuresAndPresetAreRecorded)
   EXPECT_EQ(fast.registration.levels, std::vector<double>({ 4.0, 2.0 }));
   EXPECT_EQ(fast.registration.finalStepDivisor, 32.0);
   EXPECT_EQ(fast.registration.finalRefinementDivisor, 4.0);
-  EXPECT_EQ(fast.registration.matchedBorderExclusion, 5.0);
+  EXPECT_EQ(fast.registration.matchedBorderExclusion, 2.0);
+  EXPECT_FALSE(fast.registration.blurToMatch);
   EXPECT_TRUE(fast.registration.quadratureResolution);
   EXPECT_EQ(tsallis::ScheduleName(fast.registration), "fast");
   EXPECT_EQ(options.registration.finalRefinementDivisor, 0.0);

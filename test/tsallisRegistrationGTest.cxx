@@ -394,7 +394,36 @@ TEST(RegistrationSchedule, PresetsAndTheOptionsThatReplaceThem)
   }
   catch (const tsallis::UsageError & e)
   {
-    EXPECT_EQ(std::string(e.what()), "tsallis register: --preset must be one of paper, fast, got 'quick'");
+    EXPECT_EQ(std::string(e.what()), "tsallis register: --preset must be one of paper, fast, accurate, got 'quick'");
+  }
+  // The accurate preset: the paper's levels with the border, refinement and no-blur settings; the same values given
+  // one by one on top of the paper preset are named accurate too.
+  const auto accurate = read({ "--preset", "accurate" });
+  EXPECT_EQ(accurate.levels, std::vector<double>({ 6.0, 3.0, 1.5 }));
+  EXPECT_EQ(accurate.matchedBorderExclusion, 3.0);
+  EXPECT_EQ(accurate.finalRefinementDivisor, 4.0);
+  EXPECT_FALSE(accurate.blurToMatch);
+  EXPECT_FALSE(accurate.quadratureResolution);
+  EXPECT_EQ(tsallis::ScheduleName(accurate), "accurate");
+  EXPECT_EQ(
+    tsallis::ScheduleName(read({ "--border-exclusion", "3", "--refinement-divisor", "4", "--match-blur", "off" })),
+    "accurate");
+  EXPECT_EQ(tsallis::ScheduleName(read({ "--preset", "accurate", "--match-blur", "on" })), "custom");
+  EXPECT_EQ(tsallis::ScheduleName(read({ "--preset", "fast", "--quadrature", "off" })), "custom");
+  EXPECT_TRUE(read({ "--match-blur", "on" }).blurToMatch);
+  // A command's own default preset (register: accurate).
+  tsallis::ArgumentParser parser("tsallis register", "Register.");
+  tsallis::AddScheduleOptions(parser, "levels", "accurate");
+  EXPECT_TRUE(parser.Parse(std::vector<std::string>{}));
+  tsallis::RegistrationOptions options;
+  tsallis::ReadScheduleOptions(parser, "levels", options);
+  EXPECT_EQ(tsallis::ScheduleName(options), "accurate");
+  // Bad values of the new options are usage errors.
+  for (const std::vector<std::string> bad : { std::vector<std::string>{ "--match-blur", "maybe" },
+                                              std::vector<std::string>{ "--border-exclusion", "-1" },
+                                              std::vector<std::string>{ "--quadrature", "yes" } })
+  {
+    EXPECT_THROW(read(bad), tsallis::UsageError) << bad[0];
   }
 }
 
@@ -419,6 +448,7 @@ TEST(RegistrationSchedule, FastPresetOnTheClassicPairForOneAndTwoThreads)
   options.matchedBorderExclusion = schedule.matchedBorderExclusion;
   options.finalRefinementDivisor = schedule.finalRefinementDivisor;
   options.quadratureResolution = schedule.quadratureResolution;
+  options.blurToMatch = schedule.blurToMatch;
   options.levelsFromPreset = true;
   std::vector<double>     parameters[2];
   const itk::ThreadIdType saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();

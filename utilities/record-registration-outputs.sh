@@ -10,12 +10,13 @@
 #   - the README's main job: phantom seed 1, CT -> MR, nmi;
 #   - held-out-style pairs: phantom seed 2, CT -> MR and PET -> MR (resolution matching mr / pet), nmi;
 #   - ITK's 2D T1 / PD pair (10 degrees, (13.1, 15.9) mm) with each measure: mi nmi ecc mit:0.9 nmit:1.2 ncc mattes;
-#   - the fast preset (--preset fast) on the seed-2 CT and PET pairs and on the 2D pair with nmi.
+#   - the fast preset (--preset fast) and the accurate one (--preset accurate) on the seed-2 CT and PET pairs and on
+#     the 2D pair with nmi; every other registration with --preset paper.
 # OUT_DIR receives one .tfm and one .json per registration, and the phantoms. Nothing else is written.
 set -euo pipefail
 
 usage() {
-  sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 }
 if [ $# -ne 3 ] && [ $# -ne 2 ]; then usage; fi
@@ -57,9 +58,10 @@ for seed in 1 2; do
   [ -f "$out/phantom$seed/ct_truth.tfm" ] || "$tsallis" phantom --out "$out/phantom$seed" --seed "$seed" >/dev/null
 done
 
-register() { # name args...
+register() { # name [--preset NAME] args...: the paper preset unless another is given (register's default is accurate)
   local name=$1
   shift
+  if [ "${1:-}" != "--preset" ]; then set -- --preset paper "$@"; fi
   echo "$name"
   "$tsallis" register --threads 1 --quiet --output-transform "$out/$name.tfm" --output-json "$out/$name.json" "$@"
 }
@@ -79,5 +81,13 @@ register fast-seed2-ct-nmi --preset fast --fixed "$out/phantom2/mr.nii.gz" --mov
 register fast-seed2-pet-nmi --preset fast --fixed "$out/phantom2/mr.nii.gz" --moving "$out/phantom2/pet.nii.gz" \
   --metric nmi --fixed-fwhm mr --moving-fwhm pet --truth "$out/phantom2/pet_truth.tfm"
 register fast-pair2d-nmi --preset fast --fixed "$data/BrainT1SliceBorder20.png" \
+  --moving "$data/BrainProtonDensitySliceR10X13Y17.png" --metric nmi
+# The accurate preset (register's default: no matching blur, 3-sigma border, parabolic refinement) on the same pairs.
+register accurate-seed2-ct-nmi --preset accurate --fixed "$out/phantom2/mr.nii.gz" \
+  --moving "$out/phantom2/ct.nii.gz" --metric nmi --truth "$out/phantom2/ct_truth.tfm"
+register accurate-seed2-pet-nmi --preset accurate --fixed "$out/phantom2/mr.nii.gz" \
+  --moving "$out/phantom2/pet.nii.gz" --metric nmi --fixed-fwhm mr --moving-fwhm pet \
+  --truth "$out/phantom2/pet_truth.tfm"
+register accurate-pair2d-nmi --preset accurate --fixed "$data/BrainT1SliceBorder20.png" \
   --moving "$data/BrainProtonDensitySliceR10X13Y17.png" --metric nmi
 echo "recorded in $out"

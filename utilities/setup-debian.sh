@@ -26,7 +26,7 @@ cmake --build build -j"$(nproc)"
 demo=build/demo
 build/bin/tsallis phantom --out "$demo" --seed 1
 build/bin/tsallis register \
-  --fixed "$demo/mr.nii.gz" --moving "$demo/ct.nii.gz" --metric nmi \
+  --fixed "$demo/mr.nii.gz" --moving "$demo/ct.nii.gz" --metric nmi --preset paper \
   --truth "$demo/ct_truth.tfm" \
   --output-transform "$demo/ct_to_mr.tfm" --output-json "$demo/ct_to_mr.json"
 echo "setup: done. Run the test suite with: xvfb-run -a ctest --test-dir build --output-on-failure -j2"

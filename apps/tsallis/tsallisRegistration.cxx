@@ -65,7 +65,8 @@ ScheduleFor(const RegistrationOptions & options)
                                                 options.voxelSize,
                                                 options.matchedBorderExclusion,
                                                 options.finalRefinementDivisor,
-                                                options.quadratureResolution };
+                                                options.quadratureResolution,
+                                                options.blurToMatch };
   const auto &                        names = RegistrationType::GetPresetScheduleNames();
   if (options.levelsFromPreset && std::find(names.begin(), names.end(), options.preset) != names.end())
   {
@@ -76,7 +77,7 @@ ScheduleFor(const RegistrationOptions & options)
 } // namespace
 
 void
-AddScheduleOptions(ArgumentParser & parser, const std::string & levelsOption)
+AddScheduleOptions(ArgumentParser & parser, const std::string & levelsOption, const std::string & defaultPreset)
 {
   std::string presets;
   for (const auto & name : ScheduleRegistration::GetPresetScheduleNames())
@@ -100,22 +101,31 @@ AddScheduleOptions(ArgumentParser & parser, const std::string & levelsOption)
     }
     if (schedule.matchedBorderExclusion > 0.0)
     {
-      presets +=
-        ", " + Json::FormatNumber(schedule.matchedBorderExclusion) + "-sigma border of blurred images left out";
+      presets += ", " + Json::FormatNumber(schedule.matchedBorderExclusion) + "-sigma border of the " +
+                 (schedule.blurToMatch ? "blurred image" : "sharper image") + " left out";
+    }
+    if (!schedule.blurToMatch)
+    {
+      presets += ", no matching blur";
     }
   }
   parser.AddOption(
-    "preset", "NAME", "registration schedule (" + presets + "); the options below replace its values", "paper");
+    "preset", "NAME", "registration schedule (" + presets + "); the options below replace its values", defaultPreset);
   parser.AddOption(levelsOption, "LIST", "sampling resolutions in mm, coarse to fine (default: the preset's)");
   parser.AddOption("final-step-divisor", "D", "last level ends at step finest/D mm (default: the preset's)");
   parser.AddOption("border-exclusion",
                    "SIGMAS",
-                   "after resolution matching, leave out the border of the blurred image, SIGMAS of the matching blur "
-                   "wide, along axes that keep half their voxels; 0: off (default: the preset's)");
+                   "after resolution matching, leave out the border of the sharper (blurred) image, SIGMAS of the "
+                   "matching blur wide, along axes that keep half their voxels; 0: off (default: the preset's)");
   parser.AddOption("quadrature",
                    "on|off",
                    "effective resolution of an image: on sqrt(FWHM^2 + spacing^2), off max(FWHM, spacing) (default: "
                    "the preset's)");
+  parser.AddOption("match-blur",
+                   "on|off",
+                   "with both FWHMs given: on, blur the sharper image to the other's resolution (the paper's); off, "
+                   "keep both resolutions and only leave out the sharper image's border (--border-exclusion) "
+                   "(default: the preset's)");
   parser.AddOption(
     "refinement-divisor", "D", "end with a parabolic refinement over finest/D mm; 0: off (default: the preset's)");
 }
@@ -138,6 +148,8 @@ ReadScheduleOptions(const ArgumentParser & parser, const std::string & levelsOpt
                                                                       : schedule.finalRefinementDivisor;
   options.quadratureResolution = parser.IsSet("quadrature") ? parser.GetChoice("quadrature", { "off", "on" }) == "on"
                                                             : schedule.quadratureResolution;
+  options.blurToMatch =
+    parser.IsSet("match-blur") ? parser.GetChoice("match-blur", { "off", "on" }) == "on" : schedule.blurToMatch;
 }
 
 std::string
@@ -169,6 +181,10 @@ AddRegistrationRecord(Json & record, const RegistrationOptions & options)
   if (options.quadratureResolution)
   {
     record.Set("quadrature_resolution", true);
+  }
+  if (!options.blurToMatch)
+  {
+    record.Set("blur_to_match", false);
   }
 }
 

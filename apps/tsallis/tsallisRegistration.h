@@ -51,8 +51,8 @@ struct RegistrationLevelSummary
 
 struct RegistrationOptions
 {
-  /** The schedule preset whose values levels, finalStepDivisor and voxelSize started from (paper | fast); the
-   * results record the schedule actually run (the preset's name, or "custom" when an option changed it). */
+  /** The schedule preset whose values levels, finalStepDivisor and voxelSize started from (paper | fast | accurate);
+   * the results record the schedule actually run (the preset's name, or "custom" when an option changed it). */
   std::string         preset{ "paper" };
   std::string         metric{ "nmi" }; ///< a TsallisMetricFactory name, optionally "name:q"
   double              q{ 1.0 };        ///< entropic index of mit and nmit (ignored when the name has ":q")
@@ -70,6 +70,7 @@ struct RegistrationOptions
   double matchedBorderExclusion{ 0.0 }; ///< sigmas; the preset's (MultiResolutionHillClimbingRegistration)
   double finalRefinementDivisor{ 0.0 }; ///< 0: no parabolic refinement; the preset's
   bool   quadratureResolution{ false }; ///< the preset's
+  bool   blurToMatch{ true };           ///< resolution matching blurs the sharper image; the preset's
   double fixedFWHM{ 0.0 };              ///< mm; resolution matching when both are > 0
   double movingFWHM{ 0.0 };             ///< mm
   /** hill-climbing (the paper's HillClimbingOptimizerv4) or regular-step (RegularStepGradientDescentOptimizerv4 with
@@ -109,10 +110,12 @@ struct RegistrationResult
 
 class ArgumentParser;
 
-/** Declares --preset NAME (paper | fast) and the schedule options it sets: levelsOption (register and clinical:
- * "levels"; capture-range: "pyramid") and "final-step-divisor". */
+/** Declares --preset NAME (paper | fast | accurate; default defaultPreset: register's is accurate, the studies' paper)
+ * and the schedule options it sets: levelsOption (register and clinical: "levels"; capture-range: "pyramid") and
+ * "final-step-divisor". */
 void
-AddScheduleOptions(ArgumentParser & parser, const std::string & levelsOption);
+AddScheduleOptions(ArgumentParser & parser, const std::string & levelsOption,
+                   const std::string & defaultPreset = "paper");
 
 /** Reads them into options: the preset's levels, final step divisor and voxel size, each replaced by its option
  * when that option is given. */

@@ -98,7 +98,8 @@ def test_multi_resolution_registration_options_round_trip(d):
     assert registration.GetScheduleName() == "fast"
     assert tuple(registration.GetSamplingResolutions()) == ((4.0, 1.5) if d == 2 else (4.0, 2.0))
     assert registration.GetFinalStepDivisor() == 32.0
-    assert registration.GetMatchedBorderExclusion() == 5.0
+    assert registration.GetMatchedBorderExclusion() == 2.0
+    assert not registration.GetBlurToMatch()
     assert registration.GetFinalRefinementDivisor() == 4.0
     assert registration.GetQuadratureResolution()
     with pytest.raises(RuntimeError, match="Unknown schedule preset 'quick'"):
