@@ -210,8 +210,7 @@ MaskCentre(const PhantomImageType * mask)
 {
   itk::Vector<double, 3> sum;
   sum.Fill(0.0);
-  double     count = 0.0;
-  const auto size = mask->GetLargestPossibleRegion().GetSize();
+  double count = 0.0;
   for (itk::ImageRegionConstIteratorWithIndex<PhantomImageType> it(mask, mask->GetLargestPossibleRegion());
        !it.IsAtEnd();
        ++it)
@@ -227,7 +226,6 @@ MaskCentre(const PhantomImageType * mask)
       count += 1.0;
     }
   }
-  (void)size;
   if (count < 1000.0)
   {
     throw std::runtime_error("the corpus phantom's brain mask is (nearly) empty");
@@ -763,19 +761,28 @@ ModernModel(const std::string & directory, PhantomRandom & random)
   return model;
 }
 
+/** A patient of the generator with its model's description and the three images' names, before any pose or image. */
 CorpusPhantom
-SynthesiseFuzzy(const std::string & directory, unsigned int seed, bool addNoise)
+StartCorpusPhantom(const std::string & generator, unsigned int seed, const std::string & extension,
+                   const ModelImages & model)
 {
-  PhantomRandom random(seed * 2654435761U + 101U);
   CorpusPhantom phantom;
-  phantom.generator = "fuzzy";
+  phantom.generator = generator;
   phantom.seed = seed;
-  phantom.extension = ".mha";
-  ModelImages model = FuzzyModel(directory, random);
+  phantom.extension = extension;
   phantom.model = model.description;
   phantom.mr.name = "mr";
   phantom.ct.name = "ct";
   phantom.pet.name = "pet";
+  return phantom;
+}
+
+CorpusPhantom
+SynthesiseFuzzy(const std::string & directory, unsigned int seed, bool addNoise)
+{
+  PhantomRandom     random(seed * 2654435761U + 101U);
+  const ModelImages model = FuzzyModel(directory, random);
+  CorpusPhantom     phantom = StartCorpusPhantom("fuzzy", seed, ".mha", model);
   phantom.mr.geometry = RireGeometry("mr");
   phantom.ct.geometry = RireGeometry("ct");
   phantom.pet.geometry = RireGeometry("pet");
@@ -814,16 +821,9 @@ SynthesiseFuzzy(const std::string & directory, unsigned int seed, bool addNoise)
 CorpusPhantom
 SynthesiseModern(const std::string & directory, unsigned int seed, bool addNoise)
 {
-  PhantomRandom random(seed * 40503U + 7U);
-  CorpusPhantom phantom;
-  phantom.generator = "modern";
-  phantom.seed = seed;
-  phantom.extension = ".nrrd";
-  ModelImages model = ModernModel(directory, random);
-  phantom.model = model.description;
-  phantom.mr.name = "mr";
-  phantom.ct.name = "ct";
-  phantom.pet.name = "pet";
+  PhantomRandom     random(seed * 40503U + 7U);
+  const ModelImages model = ModernModel(directory, random);
+  CorpusPhantom     phantom = StartCorpusPhantom("modern", seed, ".nrrd", model);
   phantom.mr.geometry = CentredGeometry({ { 256, 256, 36 } }, { 0.9375, 0.9375, 3.0 }, Identity());
   itk::Matrix<double, 3, 3> tilt; // a 12 degree gantry tilt: rotation about x
   tilt.SetIdentity();
@@ -890,12 +890,6 @@ SynthesiseModern(const std::string & directory, unsigned int seed, bool addNoise
 }
 
 Json
-PointJson(const itk::Point<double, 3> & p)
-{
-  return Triple(p[0], p[1], p[2]);
-}
-
-Json
 MatrixJson(const itk::Matrix<double, 3, 3> & m)
 {
   Json rows = Json::Array();
@@ -906,21 +900,6 @@ MatrixJson(const itk::Matrix<double, 3, 3> & m)
   return rows;
 }
 
-Json
-EulerJson(const PhantomTransformType * t)
-{
-  Json parameters = Json::Array();
-  for (unsigned int i = 0; i < t->GetNumberOfParameters(); ++i)
-  {
-    parameters.Push(t->GetParameters()[i]);
-  }
-  return Json::Object()
-    .Set("class", t->GetNameOfClass())
-    .Set("parameters_angles_rad_then_translation_mm", parameters)
-    .Set("center", PointJson(t->GetCenter()))
-    .Set("matrix", MatrixJson(t->GetMatrix()))
-    .Set("offset", Triple(t->GetOffset()[0], t->GetOffset()[1], t->GetOffset()[2]));
-}
 } // namespace
 
 std::vector<std::string>
@@ -993,11 +972,11 @@ DescribeCorpusPhantom(const CorpusPhantom & phantom)
       .Set("file", m.name + phantom.extension)
       .Set("size", Json::Array().Push(g.size[0]).Push(g.size[1]).Push(g.size[2]))
       .Set("spacing_mm", Triple(g.spacing[0], g.spacing[1], g.spacing[2]))
-      .Set("origin_mm", PointJson(g.origin))
+      .Set("origin_mm", PhantomPointJson(g.origin))
       .Set("direction", MatrixJson(g.direction))
       .Set("rotation_degrees_xyz", Triple(m.rotationDegrees[0], m.rotationDegrees[1], m.rotationDegrees[2]))
       .Set("translation_mm", Triple(m.translationMm[0], m.translationMm[1], m.translationMm[2]))
-      .Set("image_to_model", EulerJson(m.imageToModel))
+      .Set("image_to_model", PhantomTransformJson(m.imageToModel))
       .Set("acquisition", m.acquisition);
   };
   return Json::Object()
@@ -1015,8 +994,8 @@ DescribeCorpusPhantom(const CorpusPhantom & phantom)
     .Set("mr", modalityJson(phantom.mr))
     .Set("ct", modalityJson(phantom.ct))
     .Set("pet", modalityJson(phantom.pet))
-    .Set("ct_truth", EulerJson(phantom.ctTruth))
-    .Set("pet_truth", EulerJson(phantom.petTruth));
+    .Set("ct_truth", PhantomTransformJson(phantom.ctTruth))
+    .Set("pet_truth", PhantomTransformJson(phantom.petTruth));
 }
 
 } // namespace tsallis

@@ -193,32 +193,6 @@ DrawPose(Random & random, const PhantomOptions & options, const PhantomGeometry 
   return MakeImageToModel(g, m, modality.rotationDegrees, modality.translationMm);
 }
 
-Json
-PointJson(const itk::Point<double, 3> & p)
-{
-  return Json::Array().Push(p[0]).Push(p[1]).Push(p[2]);
-}
-
-Json
-TransformJson(const PhantomTransformType * t)
-{
-  Json matrix = Json::Array();
-  for (unsigned int r = 0; r < 3; ++r)
-  {
-    matrix.Push(Json::Array().Push(t->GetMatrix()(r, 0)).Push(t->GetMatrix()(r, 1)).Push(t->GetMatrix()(r, 2)));
-  }
-  Json parameters = Json::Array();
-  for (unsigned int i = 0; i < t->GetNumberOfParameters(); ++i)
-  {
-    parameters.Push(t->GetParameters()[i]);
-  }
-  return Json::Object()
-    .Set("class", t->GetNameOfClass())
-    .Set("parameters_angles_rad_then_translation_mm", parameters)
-    .Set("center", PointJson(t->GetCenter()))
-    .Set("matrix", matrix)
-    .Set("offset", Json::Array().Push(t->GetOffset()[0]).Push(t->GetOffset()[1]).Push(t->GetOffset()[2]));
-}
 } // namespace
 
 itk::Point<double, 3>
@@ -253,6 +227,32 @@ MakeImageToModel(const PhantomGeometry & g, const itk::Point<double, 3> & m, con
   return w;
 }
 
+Json
+PhantomPointJson(const itk::Point<double, 3> & p)
+{
+  return Json::Array().Push(p[0]).Push(p[1]).Push(p[2]);
+}
+
+Json
+PhantomTransformJson(const PhantomTransformType * t)
+{
+  Json matrix = Json::Array();
+  for (unsigned int r = 0; r < 3; ++r)
+  {
+    matrix.Push(Json::Array().Push(t->GetMatrix()(r, 0)).Push(t->GetMatrix()(r, 1)).Push(t->GetMatrix()(r, 2)));
+  }
+  Json parameters = Json::Array();
+  for (unsigned int i = 0; i < t->GetNumberOfParameters(); ++i)
+  {
+    parameters.Push(t->GetParameters()[i]);
+  }
+  return Json::Object()
+    .Set("class", t->GetNameOfClass())
+    .Set("parameters_angles_rad_then_translation_mm", parameters)
+    .Set("center", PhantomPointJson(t->GetCenter()))
+    .Set("matrix", matrix)
+    .Set("offset", Json::Array().Push(t->GetOffset()[0]).Push(t->GetOffset()[1]).Push(t->GetOffset()[2]));
+}
 PhantomGeometry
 RireGeometry(const std::string & modality)
 {
@@ -686,12 +686,12 @@ DescribePhantom(const TissueModel & model, const Phantom & phantom)
       .Set("file", m.name + ".nii.gz")
       .Set("size", Json::Array().Push(g.size[0]).Push(g.size[1]).Push(g.size[2]))
       .Set("spacing_mm", Json::Array().Push(g.spacing[0]).Push(g.spacing[1]).Push(g.spacing[2]))
-      .Set("origin_mm", PointJson(g.origin))
+      .Set("origin_mm", PhantomPointJson(g.origin))
       .Set("direction", "identity")
       .Set("rotation_degrees_xyz",
            Json::Array().Push(m.rotationDegrees[0]).Push(m.rotationDegrees[1]).Push(m.rotationDegrees[2]))
       .Set("translation_mm", Json::Array().Push(m.translationMm[0]).Push(m.translationMm[1]).Push(m.translationMm[2]))
-      .Set("image_to_model", TransformJson(m.imageToModel));
+      .Set("image_to_model", PhantomTransformJson(m.imageToModel));
   };
   return Json::Object()
     .Set(
@@ -713,15 +713,15 @@ DescribePhantom(const TissueModel & model, const Phantom & phantom)
                 Json::Array().Push(model.csfMean).Push(model.greyMean).Push(model.whiteMean))
            .Set("air_threshold", model.airThreshold)
            .Set("dark_threshold", model.darkThreshold)
-           .Set("brain_centre_mm", PointJson(model.brainCentre))
+           .Set("brain_centre_mm", PhantomPointJson(model.brainCentre))
            .Set("labels", "0 air, 1 soft tissue, 2 bone, 3 CSF, 4 grey matter, 5 white matter")
            .Set("ct_hu", "air -1000, soft tissue 40, CSF 15, grey 40, white 25, bone 700..1900")
            .Set("pet_uptake", "grey 10, white 3, CSF 1, soft tissue 2, bone 0.5, air 0; 9 mm FWHM"))
     .Set("mr", modalityJson(phantom.mr))
     .Set("ct", modalityJson(phantom.ct))
     .Set("pet", modalityJson(phantom.pet))
-    .Set("ct_truth", TransformJson(phantom.ctTruth))
-    .Set("pet_truth", TransformJson(phantom.petTruth));
+    .Set("ct_truth", PhantomTransformJson(phantom.ctTruth))
+    .Set("pet_truth", PhantomTransformJson(phantom.petTruth));
 }
 
 } // namespace tsallis

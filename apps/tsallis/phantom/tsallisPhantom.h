@@ -114,6 +114,15 @@ PhantomTransformType::Pointer
 MakeImageToModel(const PhantomGeometry & g, const itk::Point<double, 3> & m, const double rotationDegrees[3],
                  const double translationMm[3]);
 
+/** A point as a JSON array of its three coordinates. */
+Json
+PhantomPointJson(const itk::Point<double, 3> & p);
+
+/** An Euler3DTransform as JSON: class, parameters (angles in radians, then translation in mm), centre, matrix and
+ * offset. */
+Json
+PhantomTransformJson(const PhantomTransformType * t);
+
 /** RIRE geometry of "mr" (256x256x26, 1.25x1.25x4 mm), "ct" (512x512x29, 0.65x0.65x4 mm) or "pet"
  * (128x128x15, 2.59x2.59x8 mm), with the origin conventions above. */
 PhantomGeometry
