@@ -18,7 +18,7 @@
 # --measures nmi` (PET with resolution matching, as in compare-peers.sh), which draws the same starts. elastix:
 # compare-peers.sh's rigid NMI parameter file with AutomaticTransformInitialization "false", each start given
 # with -t0 as an EulerTransform; the result is the composition T1(T0(x)) elastix reports
-# (HowToCombineTransforms "Compose"), written as an AffineTransform .tfm file. A start succeeds when the mean
+# (HowToCombineTransforms "Compose"), written as an Euler3DTransform .tfm file. A start succeeds when the mean
 # error at the 8 corners of the moving volume (TsallisCornerError, the code the study uses) is below the
 # study's threshold (--success-mm auto: max(2, cbrt(moving voxel volume) rounded up to 0.5)).
 # Prints a Markdown table: pair, method, successes / starts, median error of the successes, total wall time.
@@ -28,16 +28,11 @@ if [[ $# -ne 2 ]]; then
   sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'
   exit 2
 fi
-build=$(cd "$1" && pwd)
-work=$2
-mkdir -p "$work"
-work=$(cd "$work" && pwd)
-tsallis=$build/bin/tsallis
-corner=$build/bin/TsallisCornerError
+# peer_setup, elastix_initial_transform and elastix_composed_tfm, shared with compare-peers.sh and compare-corpus.sh.
+# shellcheck source-path=SCRIPTDIR source=peer-functions.sh
+source "$(dirname "$0")/peer-functions.sh"
+peer_setup "$1" "$2" tsallis TsallisCornerError TsallisCaptureStarts
 startsProgram=$build/bin/TsallisCaptureStarts
-for program in "$tsallis" "$corner" "$startsProgram"; do
-  [[ -x $program ]] || { echo "compare-capture-range.sh: missing $program (build tsallis TsallisCornerError TsallisCaptureStarts)" >&2; exit 1; }
-done
 capture=${CAPTURE:-30:20}
 [[ $capture =~ ^([0-9]+(\.[0-9]+)?):([0-9]+)$ ]] || { echo "compare-capture-range.sh: CAPTURE is LEVEL:STARTS, not $capture" >&2; exit 2; }
 level=${BASH_REMATCH[1]}
@@ -60,66 +55,6 @@ sed -e 's/^(AutomaticTransformInitialization "true")$/(AutomaticTransformInitial
   -e '/^(AutomaticTransformInitializationMethod /d' "$(dirname "$0")/elastix-rigid-nmi.txt" \
   > "$work/rigid-nmi-from-start.txt"
 grep -q '^(AutomaticTransformInitialization "false")$' "$work/rigid-nmi-from-start.txt"
-
-tfm_field() { # file field: the numbers after "field:" in an ITK .tfm file
-  sed -n "s/^$2: //p" "$1"
-}
-
-elastix_start() { # start.tfm out.txt: an Euler3DTransform .tfm as an elastix initial transform
-  local p c
-  read -r -a p <<< "$(tfm_field "$1" Parameters)"
-  read -r -a c <<< "$(tfm_field "$1" FixedParameters)"
-  grep -q '^Transform: Euler3DTransform_double_3_3$' "$1" || { echo "compare-capture-range.sh: $1 is not an Euler3DTransform" >&2; exit 1; }
-  [[ ${c[3]:-0} == 0 ]] || { echo "compare-capture-range.sh: $1 uses the ZYX angle order" >&2; exit 1; }
-  cat > "$2" << EOF
-(Transform "EulerTransform")
-(NumberOfParameters 6)
-(TransformParameters ${p[*]})
-(InitialTransformParametersFileName "NoInitialTransform")
-(HowToCombineTransforms "Compose")
-(FixedImageDimension 3)
-(MovingImageDimension 3)
-(FixedInternalImagePixelType "float")
-(MovingInternalImagePixelType "float")
-(CenterOfRotationPoint ${c[0]} ${c[1]} ${c[2]})
-(ComputeZYX "false")
-EOF
-}
-
-compose() { # start.tfm TransformParameters.0.txt out.tfm: T1(T0(x)) as an AffineTransform (centre 0)
-  local p0 c0 p1 c1
-  read -r -a p0 <<< "$(tfm_field "$1" Parameters)"
-  read -r -a c0 <<< "$(tfm_field "$1" FixedParameters)"
-  read -r -a p1 <<< "$(sed -n 's/^(TransformParameters \(.*\))$/\1/p' "$2")"
-  read -r -a c1 <<< "$(sed -n 's/^(CenterOfRotationPoint \(.*\))$/\1/p' "$2")"
-  grep -q '(Transform "EulerTransform")' "$2" && ! grep -q '(ComputeZYX "true")' "$2" && [[ ${#p1[@]} -eq 6 ]] ||
-    { echo "compare-capture-range.sh: unexpected elastix result $2" >&2; exit 1; }
-  # ITK's Euler3DTransform (ComputeZYX off): R = Rz(c) Rx(a) Ry(b) for angles (a, b, c); T(x) = R (x - c) + c + t.
-  awk -v A="${p0[*]}" -v C="${c0[*]}" -v B="${p1[*]}" -v D="${c1[*]}" '
-    function euler(p, M,   a, b, c, ca, sa, cb, sb, cc, sc) {
-      a = p[1]; b = p[2]; c = p[3]
-      ca = cos(a); sa = sin(a); cb = cos(b); sb = sin(b); cc = cos(c); sc = sin(c)
-      # Rz * Rx * Ry
-      M[1,1] = cc*cb - sc*sa*sb; M[1,2] = -sc*ca; M[1,3] = cc*sb + sc*sa*cb
-      M[2,1] = sc*cb + cc*sa*sb; M[2,2] = cc*ca;  M[2,3] = sc*sb - cc*sa*cb
-      M[3,1] = -ca*sb;           M[3,2] = sa;     M[3,3] = ca*cb
-    }
-    BEGIN {
-      split(A, p0, " "); split(C, c0, " "); split(B, p1, " "); split(D, c1, " ")
-      euler(p0, R0); euler(p1, R1)
-      # T0(x) = R0 x + o0, o0 = c0 + t0 - R0 c0; same for T1; T1(T0(x)) = R1 R0 x + R1 o0 + o1
-      for (i = 1; i <= 3; ++i) {
-        o0[i] = c0[i] + p0[i + 3]; o1[i] = c1[i] + p1[i + 3]
-        for (j = 1; j <= 3; ++j) { o0[i] -= R0[i,j] * c0[j]; o1[i] -= R1[i,j] * c1[j] }
-      }
-      line = ""
-      for (i = 1; i <= 3; ++i) {
-        for (j = 1; j <= 3; ++j) { m = 0; for (k = 1; k <= 3; ++k) m += R1[i,k] * R0[k,j]; line = line sprintf("%.17g ", m) }
-      }
-      for (i = 1; i <= 3; ++i) { o = o1[i]; for (k = 1; k <= 3; ++k) o += R1[i,k] * o0[k]; line = line sprintf("%.17g ", o) }
-      printf "#Insight Transform File V1.0\n#Transform 0\nTransform: AffineTransform_double_3_3\nParameters: %s\nFixedParameters: 0 0 0\n", line
-    }' > "$3"
-}
 
 median() { sort -g | awk '{ v[NR] = $1 } END { if (NR == 0) print "-"; else if (NR % 2) printf "%.3f", v[(NR + 1) / 2]; else printf "%.3f", (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 
@@ -145,7 +80,7 @@ for seed in $seeds; do
         tsallis | tsallis-fast)
           preset=paper
           [[ $method == tsallis-fast ]] && preset=fast
-          rm -rf "$out/$method"
+          rm -rf "${out:?}/$method"
           "$tsallis" capture-range --fixed "$fixed" --moving "$moving" --truth "$truth" --out "$out/$method" \
             --levels "$level" --starts "$count" --fov 1 --measures nmi --seed "$startSeed" --preset "$preset" \
             "${extra[@]}" --jobs "$threads" --quiet > "$out/$method.log" 2>&1 ||
@@ -157,11 +92,11 @@ for seed in $seeds; do
           for ((s = 0; s < count; ++s)); do
             run=$out/elastix/start_$s
             mkdir -p "$run"
-            elastix_start "$out/starts/start_$s.tfm" "$run/initial.txt"
+            elastix_initial_transform "$out/starts/start_$s.tfm" "$run/initial.txt"
             elastix -f "$fixed" -m "$moving" -p "$work/rigid-nmi-from-start.txt" -t0 "$run/initial.txt" -out "$run" \
               -threads "$threads" > "$run/stdout.log" 2>&1 ||
               { echo "compare-capture-range.sh: elastix failed (see $run/stdout.log)" >&2; exit 1; }
-            compose "$out/starts/start_$s.tfm" "$run/TransformParameters.0.txt" "$run.tfm"
+            elastix_composed_tfm "$out/starts/start_$s.tfm" "$run/initial.txt" "$run/TransformParameters.0.txt" "$run.tfm"
             errors+=("$("$corner" "$truth" "$run.tfm" "$moving" | awk '{ print $2 }')")
           done
           ;;

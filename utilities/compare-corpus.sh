@@ -114,15 +114,7 @@ done
 starts=(centre)
 [[ $drift == 1 ]] && starts+=(truth)
 
-build=$(cd "$1" && pwd)
-work=$2
-mkdir -p "$work"
-work=$(cd "$work" && pwd)
-tsallis=$build/bin/tsallis
-corner=$build/bin/TsallisCornerError
-for program in "$tsallis" "$corner"; do
-  [[ -x $program ]] || peer_fail "missing $program (build the targets tsallis TsallisCornerError)"
-done
+peer_setup "$1" "$2" tsallis TsallisCornerError
 
 if [[ " ${methods[*]} " == *" elastix-default "* || " ${methods[*]} " == *" elastix-thorough "* ]]; then
   command -v elastix > /dev/null || peer_fail "elastix is not on PATH (apt-get install elastix)"

@@ -46,15 +46,10 @@ if [[ $# -ne 2 ]]; then
   sed -n '2,41p' "$0" | sed 's/^# \{0,1\}//'
   exit 2
 fi
-build=$(cd "$1" && pwd)
-work=$2
-mkdir -p "$work"
-work=$(cd "$work" && pwd)
-tsallis=$build/bin/tsallis
-corner=$build/bin/TsallisCornerError
-for program in "$tsallis" "$corner"; do
-  [[ -x $program ]] || { echo "compare-peers.sh: missing $program (build the targets tsallis TsallisCornerError)" >&2; exit 1; }
-done
+# peer_setup, timed (sets wall and cpu) and elastix_result_tfm, shared with compare-corpus.sh.
+# shellcheck source-path=SCRIPTDIR source=peer-functions.sh
+source "$(dirname "$0")/peer-functions.sh"
+peer_setup "$1" "$2" tsallis TsallisCornerError
 command -v elastix > /dev/null || { echo "compare-peers.sh: elastix is not on PATH (apt-get install elastix)" >&2; exit 1; }
 
 threads=${THREADS:-$(nproc)}
@@ -71,9 +66,6 @@ for method in $methods; do
   esac
 done
 
-# timed (sets wall and cpu) and elastix_result_tfm, shared with compare-corpus.sh.
-# shellcheck source-path=SCRIPTDIR source=peer-functions.sh
-source "$(dirname "$0")/peer-functions.sh"
 
 # elastix's parameters (kept in one file for this script and compare-capture-range.sh), copied next to the results.
 cp "$(dirname "$0")/elastix-rigid-nmi.txt" "$work/rigid-nmi.txt"

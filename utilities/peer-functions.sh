@@ -17,6 +17,23 @@ peer_fail() { # message...: print "SCRIPT: message" on stderr and exit 1
   exit 1
 }
 
+peer_setup() { # BUILD WORK PROGRAM...: sets build and work (created; absolute paths), tsallis and corner; every
+  # PROGRAM (tsallis, TsallisCornerError, ...) must be in BUILD/bin
+  build=$(cd "$1" && pwd)
+  work=$2
+  mkdir -p "$work"
+  work=$(cd "$work" && pwd)
+  # shellcheck disable=SC2034 # used by the scripts that source this file
+  tsallis=$build/bin/tsallis
+  # shellcheck disable=SC2034
+  corner=$build/bin/TsallisCornerError
+  shift 2
+  local program
+  for program in "$@"; do
+    [[ -x $build/bin/$program ]] || peer_fail "missing $build/bin/$program (build the targets $*)"
+  done
+}
+
 read_times() { # file: sets wall and cpu (user + system) seconds from a `time` report in TIMEFORMAT
   local times
   read -r -a times < "$1"
