@@ -2,9 +2,13 @@
  *  The corpus generators "fuzzy" and "modern"; see tsallisCorpusPhantoms.h.
  *  They share with tsallis phantom only the pose convention (MakeImageToModel,
  *  ComposeTruth) and the random numbers: tissue model, intensities, PSF,
- *  slice profile, noise, bias, grids and file formats are their own.
+ *  slice profile, noise, bias, grids and file formats are their own. The
+ *  building blocks (namespace tsallis::corpus) are declared in
+ *  tsallisCorpusPhantomTools.h for the generators in other files.
  *=========================================================================*/
 #include "tsallisCorpusPhantoms.h"
+
+#include "tsallisCorpusPhantomTools.h"
 
 #include "tsallisCommon.h"
 #include "tsallisPhantomRandom.h"
@@ -24,12 +28,8 @@
 
 namespace tsallis
 {
-namespace
+namespace corpus
 {
-using LabelImageType = itk::Image<unsigned char, 3>;
-constexpr double pi = 3.14159265358979323846;
-constexpr double fwhmToSigma = 1.0 / 2.354820045030949;
-
 std::string
 TemplatePath(const std::string & directory, const std::string & name)
 {
@@ -463,6 +463,12 @@ Identity()
   m.SetIdentity();
   return m;
 }
+
+} // namespace corpus
+
+namespace
+{
+using namespace corpus;
 
 /** The three 1 mm model images (MR, CT, PET before acquisition) and the model's description. */
 struct ModelImages
