@@ -36,6 +36,7 @@ add_library(TsallisTool STATIC
   tsallis/tsallisJson.cxx
   tsallis/phantom/tsallisPhantom.cxx
   tsallis/phantom/tsallisCorpusPhantoms.cxx
+  tsallis/phantom/tsallisIniaPhantom.cxx
   tsallis/tsallisRire.cxx
   tsallis/tsallisOverlapStudy.cxx
   tsallis/tsallisRegistration.cxx

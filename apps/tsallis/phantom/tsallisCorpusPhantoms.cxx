@@ -9,6 +9,7 @@
 #include "tsallisCorpusPhantoms.h"
 
 #include "tsallisCorpusPhantomTools.h"
+#include "tsallisIniaPhantom.h"
 
 #include "tsallisCommon.h"
 #include "tsallisPhantomRandom.h"
@@ -911,7 +912,7 @@ MatrixJson(const itk::Matrix<double, 3, 3> & m)
 std::vector<std::string>
 PhantomGeneratorNames()
 {
-  return { "colin-rire", "fuzzy", "modern" };
+  return { "colin-rire", "fuzzy", "modern", "inia" };
 }
 
 void
@@ -920,7 +921,7 @@ VerifyPhantomGeneratorName(const std::string & name)
   const auto names = PhantomGeneratorNames();
   if (std::find(names.begin(), names.end(), name) == names.end())
   {
-    throw std::invalid_argument("unknown phantom generator '" + name + "' (colin-rire, fuzzy or modern)");
+    throw std::invalid_argument("unknown phantom generator '" + name + "' (colin-rire, fuzzy, modern or inia)");
   }
 }
 
@@ -929,7 +930,11 @@ CorpusPhantomInputs(const std::string & generator, const std::string & templateD
 {
   VerifyPhantomGeneratorName(generator);
   std::vector<std::string> names = { "ch2.nii.gz", "ch2bet.nii.gz" };
-  if (generator == "fuzzy")
+  if (generator == "inia")
+  {
+    names = IniaPhantomTemplateNames();
+  }
+  else if (generator == "fuzzy")
   {
     names.push_back("ch2better.nii.gz");
   }
@@ -959,6 +964,10 @@ SynthesiseCorpusPhantom(const std::string & generator, const std::string & templ
   {
     phantom = SynthesiseModern(templateDirectory, seed, addNoise);
   }
+  else if (generator == "inia")
+  {
+    phantom = SynthesiseIniaPhantom(templateDirectory, seed, addNoise);
+  }
   else
   {
     throw std::invalid_argument("the generator colin-rire is tsallis::SynthesisePhantom(), not a corpus generator");
@@ -987,7 +996,8 @@ DescribeCorpusPhantom(const CorpusPhantom & phantom)
   };
   return Json::Object()
     .Set("description",
-         "corpus phantom of generator '" + phantom.generator + "' (apps/tsallis/phantom/tsallisCorpusPhantoms.h)")
+         "corpus phantom of generator '" + phantom.generator + "' (apps/tsallis/phantom/" +
+           (phantom.generator == "inia" ? "tsallisIniaPhantom.h" : "tsallisCorpusPhantoms.h") + ")")
     .Set("generator", phantom.generator)
     .Set("seed", phantom.seed)
     .Set("pose_convention",

@@ -47,7 +47,7 @@ Markdown(const tsallis::Phantom & phantom)
   return os.str();
 }
 
-/** Writes a patient of the corpus generators (fuzzy, modern) into dir; returns the names written. */
+/** Writes a patient of the corpus generators (fuzzy, modern, inia) into dir; returns the names written. */
 std::vector<std::string>
 WriteCorpusPhantom(const tsallis::CorpusPhantom & phantom, const std::filesystem::path & dir)
 {
@@ -71,7 +71,8 @@ WriteCorpusPhantom(const tsallis::CorpusPhantom & phantom, const std::filesystem
   std::ostringstream os;
   os << "# Corpus phantom: generator " << phantom.generator << ", seed " << phantom.seed << "\n\n"
      << "Synthesised by `tsallis phantom --generator " << phantom.generator << "` (apps/tsallis/phantom/"
-     << "tsallisCorpusPhantoms.h). Every number of the model, the poses and the acquisitions: phantom.json.\n\n"
+     << (phantom.generator == "inia" ? "tsallisIniaPhantom.h" : "tsallisCorpusPhantoms.h")
+     << "). Every number of the model, the poses and the acquisitions: phantom.json.\n\n"
      << "- `mr" << phantom.extension << "`, `ct" << phantom.extension << "`, `pet" << phantom.extension
      << "`: the images;\n"
      << "- `ct_truth.tfm`, `pet_truth.tfm`: ITK transforms mapping MR physical points to CT / PET physical points;\n"
@@ -98,10 +99,13 @@ tsallis::RunPhantomCommand(int argc, char * argv[])
                      "NAME",
                      "colin-rire (this tool's RIRE-like model, NIfTI files; the options below apply to it), fuzzy "
                      "(ch2better partial-volume memberships, synthetic MR with a bias field, anisotropic 6-10 mm PET, "
-                     "box slice profiles, Poisson PET, RIRE grids, MetaImage files) or modern (AAL grey matter with an "
+                     "box slice profiles, Poisson PET, RIRE grids, MetaImage files), modern (AAL grey matter with an "
                      "uptake per region, point sampling, thin-slice tilted CT, 2 mm isotropic PET of 6-7.5 mm, NRRD "
+                     "files) or inia (the held-out generator: INIA19 macaque brain scaled to a human head, T2-weighted "
+                     "oblique 2D MR of 4 mm slices every 5 mm with coil-bump inhomogeneity, head CT with headrest, "
+                     "beam hardening and streaks, amyloid-like PET of 4.5-6 mm FWHM on 3.3 mm voxels, NIfTI .nii.gz "
                      "files): independent generators of the validation corpus (apps/tsallis/phantom/"
-                     "tsallisCorpusPhantoms.h)",
+                     "tsallisCorpusPhantoms.h, tsallisIniaPhantom.h)",
                      "colin-rire");
     parser.AddOption("seed", "N", "random seed of the poses and the noise", "1");
     parser.AddOption("colin",
@@ -141,7 +145,7 @@ tsallis::RunPhantomCommand(int argc, char * argv[])
       const std::filesystem::path dir(out);
       for (const std::string name : { "mr", "ct", "pet" })
       {
-        for (const std::string extension : { ".mha", ".nrrd" })
+        for (const std::string extension : { ".mha", ".nrrd", ".nii.gz" })
         {
           CheckNotAnInput(command, (dir / (name + extension)).string(), inputs);
         }
