@@ -10,11 +10,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <iostream>
 #include <map>
 #include <memory>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 
@@ -125,7 +128,7 @@ Mean(const tsallis::PhantomImageType * image)
 
 TEST(TsallisCorpusPhantomNames, GeneratorsAndErrors)
 {
-  EXPECT_EQ(tsallis::PhantomGeneratorNames(), (std::vector<std::string>{ "colin-rire", "fuzzy", "modern" }));
+  EXPECT_EQ(tsallis::PhantomGeneratorNames(), (std::vector<std::string>{ "colin-rire", "fuzzy", "modern", "inia" }));
   EXPECT_NO_THROW(tsallis::VerifyPhantomGeneratorName("modern"));
   EXPECT_THROW(tsallis::VerifyPhantomGeneratorName("Modern"), std::invalid_argument);
   EXPECT_THROW(tsallis::SynthesiseCorpusPhantom("colin-rire", TemplateDirectory(), 1, false), std::invalid_argument);
@@ -134,6 +137,9 @@ TEST(TsallisCorpusPhantomNames, GeneratorsAndErrors)
   ASSERT_EQ(inputs.size(), 3u);
   EXPECT_EQ(inputs[2], "/t/ch2better.nii.gz");
   EXPECT_EQ(tsallis::CorpusPhantomInputs("modern", "/t")[2], "/t/aal.nii.gz");
+  EXPECT_EQ(tsallis::CorpusPhantomInputs("inia", "/t"),
+            (std::vector<std::string>{ "/t/inia19-t1-brain.nii.gz", "/t/inia19-NeuroMaps.nii.gz" }));
+  EXPECT_THROW(tsallis::SynthesiseCorpusPhantom("inia", "/nonexistent-templates", 1, false), tsallis::InputError);
 }
 
 TEST_F(TsallisCorpusPhantoms, Grids)
@@ -166,7 +172,7 @@ TEST_F(TsallisCorpusPhantoms, Grids)
 
 TEST_F(TsallisCorpusPhantoms, TruthIsTheComposedPose)
 {
-  for (const std::string generator : { "fuzzy", "modern" })
+  for (const std::string generator : { "fuzzy", "modern", "inia" })
   {
     TSALLIS_NEED_TEMPLATES(generator);
     const auto & phantom = Get(generator);
@@ -189,20 +195,23 @@ TEST_F(TsallisCorpusPhantoms, TruthIsTheComposedPose)
 
 TEST_F(TsallisCorpusPhantoms, TruthAlignsTheHeadsOfTheImages)
 {
-  for (const std::string generator : { "fuzzy", "modern" })
+  for (const std::string generator : { "fuzzy", "modern", "inia" })
   {
     TSALLIS_NEED_TEMPLATES(generator);
     const auto & phantom = Get(generator);
-    // The head's soft tissue and brain: MR above 40 % of its white-matter level, CT above -500 HU. The truth makes
-    // them agree nearly everywhere; 4 mm off it, the head's border disagrees.
-    const double mrThreshold = 40.0;
+    // The head's soft tissue and brain: MR above 40 % of its white-matter level (inia's T2-weighted MR: above 25, 70 %
+    // of its scalp: everything but compact bone and air), CT above -500 HU. The truth makes them agree nearly
+    // everywhere; 4 mm off it, the head's border disagrees.
+    const double mrThreshold = generator == "inia" ? 25.0 : 40.0;
     const double right = HeadAgreement(phantom.mr.image, mrThreshold, phantom.ct.image, -500.0, phantom.ctTruth, 0.0);
     const double wrong = HeadAgreement(phantom.mr.image, mrThreshold, phantom.ct.image, -500.0, phantom.ctTruth, 4.0);
+    std::cout << generator << ": CT head agreement " << right << " (4 mm off: " << wrong << ")\n";
     EXPECT_GT(right, 0.99) << generator << ": " << right << " (4 mm off: " << wrong << ")";
     EXPECT_LT(wrong, right - 0.01) << generator;
     // The PET: activity above 0.3 where the MR shows the head.
     const double pet = HeadAgreement(phantom.mr.image, mrThreshold, phantom.pet.image, 0.3, phantom.petTruth, 0.0);
     const double petWrong = HeadAgreement(phantom.mr.image, mrThreshold, phantom.pet.image, 0.3, phantom.petTruth, 8.0);
+    std::cout << generator << ": PET head agreement " << pet << " (8 mm off: " << petWrong << ")\n";
     EXPECT_GT(pet, 0.9) << generator << ": " << pet << " (8 mm off: " << petWrong << ")";
     EXPECT_LT(petWrong, pet) << generator;
   }
@@ -256,4 +265,237 @@ TEST_F(TsallisCorpusPhantoms, IntensityModels)
     EXPECT_NE(json.find("\"generator\": \"" + generator + "\""), std::string::npos) << json.substr(0, 300);
     EXPECT_NE(json.find("psf_fwhm_mm_model_xyz"), std::string::npos);
   }
+}
+
+namespace
+{
+/** Means of the moving image's values (through the truth) over the MR voxels whose own value and the CT's value at
+ * the truth-mapped point lie in the given ranges: a check of one tissue's intensities across the images. */
+struct TissueMeans
+{
+  double      mr{ 0 };
+  double      pet{ 0 };
+  std::size_t count{ 0 };
+};
+
+TissueMeans
+MeansWhere(const tsallis::CorpusPhantom & phantom, double mrLow, double mrHigh, double ctLow, double ctHigh)
+{
+  auto ct = itk::LinearInterpolateImageFunction<tsallis::PhantomImageType, double>::New();
+  ct->SetInputImage(phantom.ct.image);
+  auto pet = itk::LinearInterpolateImageFunction<tsallis::PhantomImageType, double>::New();
+  pet->SetInputImage(phantom.pet.image);
+  TissueMeans                          means;
+  const auto *                         mr = phantom.mr.image.GetPointer();
+  const auto                           size = mr->GetLargestPossibleRegion().GetSize();
+  tsallis::PhantomImageType::IndexType index;
+  for (index[2] = 0; index[2] < static_cast<long>(size[2]); index[2] += 1)
+  {
+    for (index[1] = 0; index[1] < static_cast<long>(size[1]); index[1] += 2)
+    {
+      for (index[0] = 0; index[0] < static_cast<long>(size[0]); index[0] += 2)
+      {
+        const double value = mr->GetPixel(index);
+        if (value < mrLow || value > mrHigh)
+        {
+          continue;
+        }
+        itk::Point<double, 3> p;
+        mr->TransformIndexToPhysicalPoint(index, p);
+        const auto q = phantom.ctTruth->TransformPoint(p);
+        const auto r = phantom.petTruth->TransformPoint(p);
+        if (!ct->IsInsideBuffer(q) || !pet->IsInsideBuffer(r))
+        {
+          continue;
+        }
+        const double hu = ct->Evaluate(q);
+        if (hu < ctLow || hu > ctHigh)
+        {
+          continue;
+        }
+        means.mr += value;
+        means.pet += pet->Evaluate(r);
+        ++means.count;
+      }
+    }
+  }
+  if (means.count > 0)
+  {
+    means.mr /= static_cast<double>(means.count);
+    means.pet /= static_cast<double>(means.count);
+  }
+  return means;
+}
+} // namespace
+
+TEST(TsallisCorpusPhantomNames, IniaMissingLabelTemplateNamesThePackage)
+{
+  const fs::path t1 = fs::path(TemplateDirectory()) / "inia19-t1-brain.nii.gz";
+  if (!fs::exists(t1))
+  {
+    if (CorpusDataRequired())
+    {
+      FAIL() << "missing test data " << t1 << " (TSALLIS_REQUIRE_DATA=1)";
+    }
+    GTEST_SKIP() << "missing test data " << t1;
+  }
+  // A template directory with the T1 but without the NeuroMaps labels.
+  const fs::path dir = fs::temp_directory_path() / ("tsallis-inia-missing-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  fs::copy_file(t1, dir / t1.filename(), fs::copy_options::overwrite_existing);
+  try
+  {
+    tsallis::SynthesiseCorpusPhantom("inia", dir.string(), 1, false);
+    ADD_FAILURE() << "no InputError without inia19-NeuroMaps.nii.gz";
+  }
+  catch (const tsallis::InputError & e)
+  {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("inia19-NeuroMaps.nii.gz"), std::string::npos) << message;
+    EXPECT_NE(message.find("mricron-data"), std::string::npos) << message;
+  }
+  fs::remove_all(dir);
+}
+
+TEST_F(TsallisCorpusPhantoms, IniaGrids)
+{
+  TSALLIS_NEED_TEMPLATES("inia");
+  const auto & inia = Get("inia");
+  EXPECT_EQ(inia.extension, ".nii.gz");
+  for (const auto * m : { &inia.mr, &inia.ct, &inia.pet })
+  {
+    // The images carry the geometry the poses were drawn for.
+    EXPECT_EQ(m->image->GetLargestPossibleRegion().GetSize(), m->geometry.size) << m->name;
+    EXPECT_LT(m->image->GetOrigin().EuclideanDistanceTo(m->geometry.origin), 1e-9) << m->name;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      EXPECT_EQ(m->image->GetSpacing()[d], m->geometry.spacing[d]) << m->name;
+    }
+  }
+  // A clinical T2 slab: 256 x 256 x 24 of 0.9 x 0.9 mm every 5 mm, oblique by 5 to 20 degrees about x.
+  EXPECT_EQ(inia.mr.geometry.size, (itk::Size<3>{ { 256, 256, 24 } }));
+  EXPECT_EQ(inia.mr.image->GetSpacing()[0], 0.9);
+  EXPECT_EQ(inia.mr.image->GetSpacing()[2], 5.0);
+  const auto & mrDirection = inia.mr.image->GetDirection();
+  EXPECT_EQ(mrDirection(0, 0), 1.0);
+  EXPECT_NEAR(mrDirection(1, 1), mrDirection(2, 2), 1e-12);
+  EXPECT_NEAR(mrDirection(1, 2), -mrDirection(2, 1), 1e-12);
+  const double tilt = std::atan2(mrDirection(2, 1), mrDirection(1, 1)) * 180.0 / 3.14159265358979323846;
+  EXPECT_GE(tilt, 5.0);
+  EXPECT_LE(tilt, 20.0);
+  EXPECT_LT(inia.mr.geometry.Centre().EuclideanDistanceTo(itk::Point<double, 3>()), 1e-9);
+  // A head CT of 512 x 512 x 52 at 0.5 x 0.5 x 3 mm at a couch position; a PET of 80 x 80 x 48 voxels of 3.3 mm.
+  EXPECT_EQ(inia.ct.geometry.size, (itk::Size<3>{ { 512, 512, 52 } }));
+  EXPECT_EQ(inia.ct.image->GetSpacing()[0], 0.5);
+  EXPECT_EQ(inia.ct.image->GetSpacing()[2], 3.0);
+  EXPECT_EQ(inia.ct.image->GetDirection(), inia.ct.image->GetDirection().GetIdentity());
+  EXPECT_GE(-inia.ct.geometry.Centre()[2], 350.0);
+  EXPECT_LE(-inia.ct.geometry.Centre()[2], 500.0);
+  EXPECT_EQ(inia.pet.geometry.size, (itk::Size<3>{ { 80, 80, 48 } }));
+  EXPECT_EQ(inia.pet.image->GetSpacing()[2], 3.3);
+  EXPECT_GE(-inia.pet.geometry.Centre()[2], 80.0);
+  EXPECT_LE(-inia.pet.geometry.Centre()[2], 140.0);
+  const auto json = tsallis::DescribeCorpusPhantom(inia).Dump(0);
+  EXPECT_NE(json.find("\"file\":\"mr.nii.gz\""), std::string::npos) << json.substr(0, 400);
+  // NIfTI files keep the oblique MR's and the off-centre PET's geometry (single precision: within 1e-4).
+  const fs::path dir = fs::temp_directory_path() / ("tsallis-inia-grids-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  for (const auto * m : { &inia.mr, &inia.pet })
+  {
+    const std::string path = (dir / (m->name + inia.extension)).string();
+    tsallis::WriteImage<3>(m->image, path);
+    const auto read = tsallis::ReadImage<3>(path);
+    EXPECT_EQ(read->GetLargestPossibleRegion().GetSize(), m->geometry.size) << m->name;
+    EXPECT_LT(read->GetOrigin().EuclideanDistanceTo(m->geometry.origin), 1e-4) << m->name;
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      EXPECT_NEAR(read->GetSpacing()[r], m->geometry.spacing[r], 1e-5) << m->name;
+      for (unsigned int c = 0; c < 3; ++c)
+      {
+        EXPECT_NEAR(read->GetDirection()(r, c), m->geometry.direction(r, c), 1e-5) << m->name;
+      }
+    }
+  }
+  fs::remove_all(dir);
+}
+
+TEST_F(TsallisCorpusPhantoms, IniaDeterministicPerSeedAndPosesInRange)
+{
+  TSALLIS_NEED_TEMPLATES("inia");
+  const auto & phantom = Get("inia");
+  const auto   again = tsallis::SynthesiseCorpusPhantom("inia", TemplateDirectory(), 3, false);
+  EXPECT_EQ(again.ctTruth->GetParameters(), phantom.ctTruth->GetParameters());
+  EXPECT_EQ(again.petTruth->GetParameters(), phantom.petTruth->GetParameters());
+  for (const auto & [a, b] : { std::make_pair(again.mr.image, phantom.mr.image),
+                               std::make_pair(again.ct.image, phantom.ct.image),
+                               std::make_pair(again.pet.image, phantom.pet.image) })
+  {
+    const auto * p = a->GetBufferPointer();
+    EXPECT_TRUE(std::equal(p, p + a->GetPixelContainer()->Size(), b->GetBufferPointer()));
+  }
+  const auto other = tsallis::SynthesiseCorpusPhantom("inia", TemplateDirectory(), 4, true);
+  EXPECT_NE(other.ctTruth->GetParameters(), phantom.ctTruth->GetParameters());
+  for (const auto * m : { &other.mr, &other.ct, &other.pet, &phantom.mr, &phantom.ct, &phantom.pet })
+  {
+    for (unsigned int k = 0; k < 3; ++k)
+    {
+      EXPECT_LE(std::abs(m->rotationDegrees[k]), 10.0) << m->name;
+      // 15 mm per axis, and the MR's slab up to 15 mm more along z.
+      EXPECT_LE(std::abs(m->translationMm[k]), k == 2 && m->name == "mr" ? 30.0 : 15.0) << m->name;
+    }
+  }
+  // Poisson counts: with noise every PET value is a whole number of counts (5 per unit of activity); the CT is in
+  // whole HU.
+  const auto * p = other.pet.image->GetBufferPointer();
+  for (std::size_t i = 0; i < other.pet.image->GetPixelContainer()->Size(); i += 97)
+  {
+    EXPECT_NEAR(p[i] * 5.0, std::round(p[i] * 5.0), 1e-3);
+  }
+  const auto * c = other.ct.image->GetBufferPointer();
+  for (std::size_t i = 0; i < other.ct.image->GetPixelContainer()->Size(); i += 9973)
+  {
+    EXPECT_EQ(c[i], std::round(c[i]));
+  }
+}
+
+TEST_F(TsallisCorpusPhantoms, IniaIntensityModel)
+{
+  TSALLIS_NEED_TEMPLATES("inia");
+  const auto & phantom = Get("inia");
+  // CT: air, bone of 1500-1900 HU tables, and the headrest and table outside the head.
+  const auto * ct = phantom.ct.image->GetBufferPointer();
+  const auto   n = phantom.ct.image->GetPixelContainer()->Size();
+  std::size_t  bone = 0;
+  std::size_t  air = 0;
+  float        highest = -2000.0f;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    bone += ct[i] > 1000.0f ? 1 : 0;
+    air += ct[i] < -990.0f ? 1 : 0;
+    highest = std::max(highest, ct[i]);
+  }
+  EXPECT_GT(static_cast<double>(bone) / n, 0.005);
+  EXPECT_GT(static_cast<double>(air) / n, 0.2);
+  EXPECT_GE(highest, 1450.0f);
+  EXPECT_LE(highest, 1950.0f);
+  const auto json = tsallis::DescribeCorpusPhantom(phantom).Dump(0);
+  EXPECT_NE(json.find("\"headrest\""), std::string::npos);
+
+  // Across the images through the truth (noise-free, bias field kept): T2-weighted MR, the CSF (CT 0-14 HU) brighter
+  // than the white matter (CT 24-31 HU), the compact bone (CT above 1200 HU) dark. Amyloid-like PET: the white matter
+  // above the grey matter (CT 35-39 HU).
+  const auto csf = MeansWhere(phantom, 15.0, 1000.0, 0.0, 14.0);
+  const auto white = MeansWhere(phantom, 15.0, 1000.0, 24.0, 31.0);
+  const auto grey = MeansWhere(phantom, 15.0, 1000.0, 35.0, 39.0);
+  const auto skull = MeansWhere(phantom, -1.0, 1000.0, 1200.0, 5000.0);
+  std::cout << "inia seed 3 means (MR, PET, count): CSF " << csf.mr << " " << csf.pet << " " << csf.count << ", white "
+            << white.mr << " " << white.pet << " " << white.count << ", grey " << grey.mr << " " << grey.pet << " "
+            << grey.count << ", skull " << skull.mr << " " << skull.count << "\n";
+  for (const auto * m : { &csf, &white, &grey, &skull })
+  {
+    EXPECT_GT(m->count, 200u);
+  }
+  EXPECT_GT(csf.mr, 1.3 * white.mr) << "CSF " << csf.mr << ", white " << white.mr;
+  EXPECT_LT(skull.mr, 0.5 * white.mr) << "bone " << skull.mr;
+  EXPECT_GT(white.pet, 1.2 * grey.pet) << "white " << white.pet << ", grey " << grey.pet;
 }
