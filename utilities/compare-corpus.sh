@@ -9,7 +9,8 @@
 #              (WORK_DIR/GENERATOR-SEED-MODALITY/METHOD-START.*) go; created. Phantoms and complete results found
 #              there are reused, so that a killed run resumes (delete the results after changing the tool).
 #   Environment:
-#     GENERATORS  phantom generators (default "colin-rire fuzzy modern");
+#     GENERATORS  phantom generators (default "colin-rire fuzzy modern"; inia, the held-out generator, runs only
+#                 when named, for the final held-out measurement);
 #     SEEDS       phantom seeds (default "1 2 3 4");
 #     MODALITIES  moving images, "ct" and/or "pet" (default "ct pet");
 #     METHODS     which methods to run, in this order (default "paper fast accurate elastix-default

@@ -34,6 +34,13 @@
  *              tilt in its direction cosines; a modern PET on a 2 mm isotropic
  *              128 x 128 x 80 grid with flipped x and y axes, isotropic PSF of
  *              6-7.5 mm FWHM drawn per seed, Poisson counts; NRRD files.
+ *  inia        the held-out generator (tsallisIniaPhantom.h; no setting is
+ *              chosen on it): not Colin27 but the INIA19 macaque brain with
+ *              its NeuroMaps labels scaled to a human-sized head, skull and
+ *              scalp by distance maps; a T2-weighted oblique 2D MR slab (4 mm
+ *              slices every 5 mm, coil-bump inhomogeneity); a head CT with
+ *              beam hardening, streaks and a headrest; an amyloid-like PET of
+ *              4.5-6 mm FWHM on 3.3 mm voxels; NIfTI (.nii.gz) files.
  *=========================================================================*/
 #ifndef tsallisCorpusPhantoms_h
 #define tsallisCorpusPhantoms_h
@@ -71,7 +78,7 @@ struct CorpusPhantom
 {
   std::string                   generator;
   unsigned int                  seed{ 1 };
-  std::string                   extension; ///< file extension of the images: ".mha", ".nrrd"
+  std::string                   extension; ///< file extension of the images: ".mha", ".nrrd", ".nii.gz"
   CorpusModality                mr;
   CorpusModality                ct;
   CorpusModality                pet;
@@ -80,8 +87,9 @@ struct CorpusPhantom
   Json                          model;    ///< the tissue model's numbers
 };
 
-/** Synthesises a patient with the generator "fuzzy" or "modern" (colin-rire is SynthesisePhantom()) from the
- * templates of mricron-data in templateDirectory (ch2.nii.gz, ch2bet.nii.gz and ch2better.nii.gz or aal.nii.gz).
+/** Synthesises a patient with the generator "fuzzy", "modern" or "inia" (colin-rire is SynthesisePhantom()) from the
+ * templates of mricron-data in templateDirectory (ch2.nii.gz, ch2bet.nii.gz and ch2better.nii.gz or aal.nii.gz;
+ * inia19-t1-brain.nii.gz and inia19-NeuroMaps.nii.gz).
  * Throws InputError when a template is missing, std::invalid_argument for another generator. */
 CorpusPhantom
 SynthesiseCorpusPhantom(const std::string & generator, const std::string & templateDirectory, unsigned int seed,
