@@ -110,7 +110,9 @@ tsallis::RunPhantomCommand(int argc, char * argv[])
     parser.AddOption("seed", "N", "random seed of the poses and the noise", "1");
     parser.AddOption("colin",
                      "PATH",
-                     "Colin27 T1; the brain mask is read from the 'bet' file next to it",
+                     "Colin27 T1; the brain mask is read from the 'bet' file next to it, the other generators' "
+                     "templates (fuzzy, modern: ch2*.nii.gz, aal.nii.gz; inia: inia19-t1-brain.nii.gz, "
+                     "inia19-NeuroMaps.nii.gz) from its directory",
                      "/usr/share/mricron/templates/ch2.nii.gz");
     parser.AddOption("max-rotation", "DEG", "largest rotation about each axis, degrees", "4");
     parser.AddOption("max-translation", "MM", "largest translation along each axis, mm", "5");
