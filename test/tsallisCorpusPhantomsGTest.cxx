@@ -362,6 +362,8 @@ TEST_F(TsallisCorpusPhantoms, IniaGrids)
   TSALLIS_NEED_TEMPLATES("inia");
   const auto & inia = Get("inia");
   EXPECT_EQ(inia.extension, ".nii.gz");
+  EXPECT_EQ(inia.rireMr, "MR_T2");
+  EXPECT_EQ(tsallis::CorpusPhantom().rireMr, "MR_T1"); // fuzzy's and modern's T1-like MR
   for (const auto * m : { &inia.mr, &inia.ct, &inia.pet })
   {
     // The images carry the geometry the poses were drawn for.

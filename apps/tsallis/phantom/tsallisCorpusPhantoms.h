@@ -78,7 +78,8 @@ struct CorpusPhantom
 {
   std::string                   generator;
   unsigned int                  seed{ 1 };
-  std::string                   extension; ///< file extension of the images: ".mha", ".nrrd", ".nii.gz"
+  std::string                   extension;         ///< file extension of the images: ".mha", ".nrrd", ".nii.gz"
+  std::string                   rireMr{ "MR_T1" }; ///< the MR's modality in the RIRE truth files (MR_T1, MR_T2)
   CorpusModality                mr;
   CorpusModality                ct;
   CorpusModality                pet;

@@ -810,6 +810,7 @@ SynthesiseIniaPhantom(const std::string & directory, unsigned int seed, bool add
   phantom.generator = "inia";
   phantom.seed = seed;
   phantom.extension = ".nii.gz";
+  phantom.rireMr = "MR_T2";
   phantom.model = model.description;
   phantom.mr.name = "mr";
   phantom.ct.name = "ct";

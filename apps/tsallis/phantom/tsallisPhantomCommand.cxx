@@ -62,8 +62,10 @@ WriteCorpusPhantom(const tsallis::CorpusPhantom & phantom, const std::filesystem
   WriteTransform(phantom.ctTruth, path("ct_truth.tfm"));
   WriteTransform(phantom.petTruth, path("pet_truth.tfm"));
   const std::string patient = phantom.generator + "-seed-" + std::to_string(phantom.seed);
-  auto ctRire = MakeRireTransformation(phantom.ctTruth, phantom.ct.image, "CT", "MR_T1", patient, "ground truth");
-  auto petRire = MakeRireTransformation(phantom.petTruth, phantom.pet.image, "PET", "MR_T1", patient, "ground truth");
+  auto              ctRire =
+    MakeRireTransformation(phantom.ctTruth, phantom.ct.image, "CT", phantom.rireMr, patient, "ground truth");
+  auto petRire =
+    MakeRireTransformation(phantom.petTruth, phantom.pet.image, "PET", phantom.rireMr, patient, "ground truth");
   ctRire.investigators = petRire.investigators = "tsallis phantom --generator " + phantom.generator;
   WriteRireTransformation(ctRire, path("ct_truth_rire.txt"));
   WriteRireTransformation(petRire, path("pet_truth_rire.txt"));
