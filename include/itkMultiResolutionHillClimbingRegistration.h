@@ -23,6 +23,7 @@
 #include "itkImageToImageMetricv4.h"
 #include "itkMatrixOffsetTransformBase.h"
 #include "itkMultiResolutionHillClimbingRegistrationEnums.h"
+#include "itkTsallisJointHistogramImageToImageMetricv4.h"
 #include "itkObject.h"
 
 #include <string>
@@ -118,6 +119,9 @@ public:
   using TransformPointer = typename TransformType::Pointer;
   using InitialTransformType = Transform<double, ImageDimension, ImageDimension>;
   using MetricType = ImageToImageMetricv4<InternalImageType, InternalImageType, InternalImageType, double>;
+  /** The metrics whose histogram estimation FinestLevelParzenWindow switches. */
+  using JointHistogramMetricType =
+    TsallisJointHistogramImageToImageMetricv4<InternalImageType, InternalImageType, InternalImageType, double>;
   using OptimizerType = ObjectToObjectOptimizerBaseTemplate<double>;
   using HillClimbingOptimizerType = HillClimbingOptimizerv4Template<double>;
   using RegistrationType =
@@ -188,6 +192,7 @@ public:
     double              finalRefinementDivisor{ 0.0 };
     bool                quadratureResolution{ false };
     bool                blurToMatch{ true };
+    bool                finestLevelParzenWindow{ false };
   };
 
   /** The named schedules:
@@ -284,6 +289,19 @@ public:
   itkSetMacro(BlurToMatch, bool);
   itkGetConstMacro(BlurToMatch, bool);
   itkBooleanMacro(BlurToMatch);
+
+  /** Whether the last level estimates the joint histogram with Parzen windows (default off, the paper's nearest
+   * bins). It applies to the metrics of this module that estimate a joint histogram
+   * (TsallisJointHistogramImageToImageMetricv4 and its subclasses: mi, nmi, mit, nmit, ecc); the metric's own
+   * HistogramEstimation is used on the other levels and restored after Update(), and other metrics are not
+   * changed. With nearest bins the value is piecewise constant in the parameters: at the finest level, where the
+   * steps become a fraction of a voxel, the climb then stops on one of the plateaus around the optimum, and on
+   * noisy PET far from it (up to 2 mm on the validation corpus). The cubic B-spline window makes the value
+   * continuous, so that the finest steps and the parabolic refinement follow the measure's real slope, at about
+   * twice the cost of the last level's evaluations. FinalMetricValue is then the Parzen-window value. */
+  itkSetMacro(FinestLevelParzenWindow, bool);
+  itkGetConstMacro(FinestLevelParzenWindow, bool);
+  itkBooleanMacro(FinestLevelParzenWindow);
 
   /** When positive and the optimiser is a HillClimbingOptimizerv4, the last level ends with the optimiser's
    * parabolic refinement over \f$\pm r_{\mathrm{last}} / D\f$ mm (HillClimbingOptimizerv4::
@@ -398,17 +416,21 @@ private:
   double                                      m_FinalRefinementDivisor{ 0.0 };
   bool                                        m_QuadratureResolution{ false };
   bool                                        m_BlurToMatch{ true };
+  bool                                        m_FinestLevelParzenWindow{ false };
   double                                      m_FixedImageFWHM{ 0.0 };
   double                                      m_MovingImageFWHM{ 0.0 };
 
-  InternalImagePointer               m_PreprocessedFixedImage;
-  InternalImagePointer               m_PreprocessedMovingImage;
-  typename RegistrationType::Pointer m_Registration;
-  std::vector<LevelReport>           m_LevelReports;
-  double                             m_LevelStartTime{ 0.0 };
-  double                             m_FinalMetricValue{ 0.0 };
-  SizeValueType                      m_NumberOfMetricEvaluations{ 0 };
-  SizeValueType                      m_NumberOfReusedMetricValues{ 0 };
+  InternalImagePointer                      m_PreprocessedFixedImage;
+  InternalImagePointer                      m_PreprocessedMovingImage;
+  typename RegistrationType::Pointer        m_Registration;
+  std::vector<LevelReport>                  m_LevelReports;
+  double                                    m_LevelStartTime{ 0.0 };
+  double                                    m_FinalMetricValue{ 0.0 };
+  TsallisMetricv4Enums::HistogramEstimation m_MetricHistogramEstimation{
+    TsallisMetricv4Enums::HistogramEstimation::NearestBin
+  };
+  SizeValueType m_NumberOfMetricEvaluations{ 0 };
+  SizeValueType m_NumberOfReusedMetricValues{ 0 };
 };
 } // namespace itk
 

@@ -106,11 +106,11 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetPresetSch
   if (name == "fast")
   {
     const double finest = ImageDimension == 2 ? 1.5 : 2.0;
-    return Schedule{ "fast", { 4.0, finest }, 32.0, 0.0, 2.0, 4.0, true, false };
+    return Schedule{ "fast", { 4.0, finest }, 32.0, 0.0, 2.0, 4.0, true, false, true };
   }
   if (name == "accurate")
   {
-    return Schedule{ "accurate", { 6.0, 3.0, 1.5 }, 256.0, 0.0, 3.0, 4.0, false, false };
+    return Schedule{ "accurate", { 6.0, 3.0, 1.5 }, 256.0, 0.0, 3.0, 4.0, false, false, true };
   }
   itkGenericExceptionMacro("Unknown schedule preset '" << name << "': the presets are paper, fast and accurate.");
 }
@@ -143,6 +143,7 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::SetSchedule(
   this->SetFinalRefinementDivisor(schedule.finalRefinementDivisor);
   this->SetQuadratureResolution(schedule.quadratureResolution);
   this->SetBlurToMatch(schedule.blurToMatch);
+  this->SetFinestLevelParzenWindow(schedule.finestLevelParzenWindow);
 }
 
 template <typename TFixedImage, typename TMovingImage>
@@ -187,7 +188,8 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetPresetSch
         preset.finalStepDivisor == schedule.finalStepDivisor && preset.voxelSize == schedule.voxelSize &&
         preset.matchedBorderExclusion == schedule.matchedBorderExclusion &&
         preset.finalRefinementDivisor == schedule.finalRefinementDivisor &&
-        preset.quadratureResolution == schedule.quadratureResolution && preset.blurToMatch == schedule.blurToMatch)
+        preset.quadratureResolution == schedule.quadratureResolution && preset.blurToMatch == schedule.blurToMatch &&
+        preset.finestLevelParzenWindow == schedule.finestLevelParzenWindow)
     {
       return name;
     }
@@ -206,7 +208,8 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetSchedule(
                     m_MatchedBorderExclusion,
                     m_FinalRefinementDivisor,
                     m_QuadratureResolution,
-                    m_BlurToMatch };
+                    m_BlurToMatch,
+                    m_FinestLevelParzenWindow };
   current.name = GetPresetScheduleName(current);
   return current;
 }
@@ -479,6 +482,14 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::BeginLevel(u
     rsgd->SetLearningRate(report.initialStepLength);
     rsgd->SetMinimumStepLength(report.minimumStepLength);
   }
+  if (m_FinestLevelParzenWindow)
+  {
+    if (auto * histogramMetric = dynamic_cast<JointHistogramMetricType *>(m_Metric.GetPointer()))
+    {
+      histogramMetric->SetHistogramEstimation(level == last ? TsallisMetricv4Enums::HistogramEstimation::ParzenWindow
+                                                            : m_MetricHistogramEstimation);
+    }
+  }
   m_LevelReports.push_back(report);
   m_LevelStartTime = MultiResolutionHillClimbingRegistrationDetail::Seconds();
 }
@@ -614,11 +625,32 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Update()
   m_Registration->AddObserver(MultiResolutionIterationEvent(),
                               [this](const EventObject &) { this->BeginLevel(m_Registration->GetCurrentLevel()); });
 
-  m_Registration->Update();
-  this->EndLevel();
-
-  // The value (and any entropies the metric keeps) at the final transform, finest level.
-  m_FinalMetricValue = m_Metric->GetValue();
+  // FinestLevelParzenWindow changes the metric's histogram estimation per level: restore the caller's afterwards,
+  // also when the registration throws.
+  auto * histogramMetric = dynamic_cast<JointHistogramMetricType *>(m_Metric.GetPointer());
+  if (histogramMetric != nullptr)
+  {
+    m_MetricHistogramEstimation = histogramMetric->GetHistogramEstimation();
+  }
+  try
+  {
+    m_Registration->Update();
+    this->EndLevel();
+    // The value (and any entropies the metric keeps) at the final transform, finest level.
+    m_FinalMetricValue = m_Metric->GetValue();
+  }
+  catch (...)
+  {
+    if (histogramMetric != nullptr)
+    {
+      histogramMetric->SetHistogramEstimation(m_MetricHistogramEstimation);
+    }
+    throw;
+  }
+  if (histogramMetric != nullptr)
+  {
+    histogramMetric->SetHistogramEstimation(m_MetricHistogramEstimation);
+  }
   this->InvokeEvent(EndEvent());
 }
 
@@ -647,6 +679,7 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::PrintSelf(st
   os << indent << "FinalRefinementDivisor: " << m_FinalRefinementDivisor << std::endl;
   os << indent << "QuadratureResolution: " << m_QuadratureResolution << std::endl;
   os << indent << "BlurToMatch: " << m_BlurToMatch << std::endl;
+  os << indent << "FinestLevelParzenWindow: " << m_FinestLevelParzenWindow << std::endl;
   os << indent << "FixedImageFWHM: " << m_FixedImageFWHM << std::endl;
   os << indent << "MovingImageFWHM: " << m_MovingImageFWHM << std::endl;
   os << indent << "PreprocessedFixedImage: " << m_PreprocessedFixedImage.GetPointer() << std::endl;

@@ -54,7 +54,9 @@ namespace itk
  *   TSALLIS_REGISTRATION_SIMD=0, selects the scalar kernel.
  * - ParzenWindow: the fixed value falls in one bin, the moving value \f$m\f$ is spread with a cubic B-spline
  *   \f$\beta^3\f$ over four bins centred on \f$c = (m - m_{min})/(m_{max}-m_{min})\, n_{bins} - \frac12\f$; the
- *   moving axis carries two padding bins on each side (\f$n_{bins}+4\f$ bins). The value is differentiable and
+ *   moving axis carries two padding bins on each side (\f$n_{bins}+4\f$ bins). The weights are added in fixed point
+ *   (units of \f$2^{-32}\f$, each sample exactly one), so that this value too is bit-identical for any number of
+ *   work units, and rows of the fast path are visited as for NearestBin. The value is differentiable and
  *   \f[ \frac{\partial F}{\partial \mu} = \frac1N \sum_x \sum_b \frac{\partial F}{\partial p(a_x,b)}
  *       \frac{d\beta^3(b - c(x))}{d m}\, \nabla m(x) \cdot \frac{\partial T(x)}{\partial \mu}. \f]
  *
@@ -243,6 +245,25 @@ private:
   /** Pass 2: dF/dmu from the histogram gradient of F. */
   void
   ComputeDerivative(const SamplingGeometry & geometry, const BinMapping & bins, DerivativeType & derivative) const;
+
+  /** The fast path's samples of one work unit with their fixed bins: rowBegin(n) before a row of n samples,
+   * interior(row, fixedBinRow) may count the row's interior itself and returns where the per-sample loop starts in
+   * it, sample(fixedBin, m) for every other sample. */
+  template <typename TRowBegin, typename TInterior, typename TSample>
+  void
+  VisitBinnedRows(const SamplingGeometry & geometry, ThreadIdType workUnit, const BinMapping & bins, bool useFixedBins,
+                  TRowBegin && rowBegin, TInterior && interior, TSample && sample) const;
+
+  /** Whether the fast path reads the fixed bins precomputed by Initialize() (the virtual grid is the fixed grid). */
+  bool
+  UsesFixedBins(const SamplingGeometry & geometry) const;
+
+  /** Adds one sample's cubic B-spline window, in fixed point (ParzenUnit in all), to the histogram counts. */
+  static void
+  AddParzenWindow(const BinMapping & bins, SizeValueType fixedBin, double m, std::uint64_t * counts);
+
+  /** The weight of one sample in the fixed-point ParzenWindow histogram. */
+  static constexpr std::uint64_t ParzenUnit = std::uint64_t{ 1 } << 32;
 
   /** The nearest-bin fast path over one work unit (rows clipped, interior rows counted by the scalar or AVX2
    * kernel). */

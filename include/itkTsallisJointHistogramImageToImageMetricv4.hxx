@@ -105,9 +105,8 @@ itkTsallisMetricTemplate struct itkTsallisMetricClass::BinMapping
 /** Per-work-unit histogram of pass 1 (cache-line aligned: work units never share a line). */
 itkTsallisMetricTemplate struct alignas(64) itkTsallisMetricClass::HistogramSums
 {
-  std::vector<std::uint64_t> counts;  // NearestBin
-  std::vector<double>        weights; // ParzenWindow
-  GradientSums               sums;    // valid samples
+  std::vector<std::uint64_t> counts; // NearestBin: samples; ParzenWindow: weights in units of 1 / ParzenUnit
+  GradientSums               sums;   // valid samples
   bool                       usedSIMD{ false };
 };
 
@@ -177,6 +176,60 @@ itkTsallisMetricClass::Initialize()
   }
 }
 
+itkTsallisMetricTemplate template <typename TRowBegin, typename TInterior, typename TSample>
+void
+itkTsallisMetricClass::VisitBinnedRows(const SamplingGeometry & g, ThreadIdType workUnit, const BinMapping & map,
+                                       bool useFixedBins, TRowBegin && rowBegin, TInterior && interior,
+                                       TSample && sample) const
+{
+  // Any sample: exact overlap test, edge clamping, fixed bin read or fixed value interpolated.
+  auto exactSample = [&](const FastRow & r, const std::uint16_t * fixedBinRow, IndexValueType x) {
+    double          frac[Superclass::Dimension];
+    OffsetValueType offset;
+    if (!r.MovingSample(x, frac, offset))
+    {
+      return;
+    }
+    if (useFixedBins)
+    {
+      sample(fixedBinRow[x * g.fixedStride[0]], g.Lerp(frac, offset));
+      return;
+    }
+    double fixedValue;
+    if (r.FixedValue(x, fixedValue))
+    {
+      sample(map.FixedBin(fixedValue), g.Lerp(frac, offset));
+    }
+  };
+  auto visitRow = [&](const FastRow & r) {
+    rowBegin(static_cast<SizeValueType>(r.end - r.begin));
+    const std::uint16_t * fixedBinRow = useFixedBins ? m_FixedBins.data() + (r.fixedRow - g.fixedBuffer) : nullptr;
+    for (IndexValueType head = r.begin; head < r.innerBegin; ++head)
+    {
+      exactSample(r, fixedBinRow, head);
+    }
+    IndexValueType x = r.innerEnd > r.innerBegin ? interior(r, fixedBinRow) : r.innerBegin;
+    for (; x < r.innerEnd; ++x)
+    {
+      double          frac[Superclass::Dimension];
+      OffsetValueType offset;
+      r.InteriorSample(x, frac, offset);
+      sample(fixedBinRow[x * g.fixedStride[0]], g.Lerp(frac, offset));
+    }
+    for (IndexValueType tail = r.innerEnd; tail < r.end; ++tail)
+    {
+      exactSample(r, fixedBinRow, tail);
+    }
+  };
+  this->VisitRows(g, workUnit, useFixedBins, visitRow);
+}
+
+itkTsallisMetricTemplate bool
+itkTsallisMetricClass::UsesFixedBins(const SamplingGeometry & g) const
+{
+  return g.fixedAligned && !m_FixedBins.empty() && m_FixedBinsNumberOfBins == m_NumberOfHistogramBins;
+}
+
 itkTsallisMetricTemplate void
 itkTsallisMetricClass::CountNearestBinFast(const SamplingGeometry & g, ThreadIdType workUnit, const BinMapping & map,
                                            std::uint64_t * counts, SizeValueType & validPoints, bool simd,
@@ -197,8 +250,7 @@ itkTsallisMetricClass::CountNearestBinFast(const SamplingGeometry & g, ThreadIdT
     sinceFlush = 0;
   };
   // Interior samples read the fixed bins precomputed by Initialize() when the virtual grid is the fixed grid.
-  const bool useFixedBins =
-    g.fixedAligned && !m_FixedBins.empty() && m_FixedBinsNumberOfBins == m_NumberOfHistogramBins;
+  const bool useFixedBins = this->UsesFixedBins(g);
 
   TsallisMetricDetail::NearestBinInteriorRow kernel;
   if constexpr (std::is_same<MovingImagePixelType, float>::value)
@@ -216,103 +268,100 @@ itkTsallisMetricClass::CountNearestBinFast(const SamplingGeometry & g, ThreadIdT
          this->m_MovingImage->GetBufferedRegion().GetNumberOfPixels() < (SizeValueType{ 1 } << 31) &&
          g.regionSize[0] < (SizeValueType{ 1 } << 31);
 
+  auto rowBegin = [&](SizeValueType samples) {
+    if (sinceFlush + samples >= std::numeric_limits<std::uint32_t>::max())
+    {
+      flush();
+    }
+    sinceFlush += samples;
+  };
+  auto interior = [&](const FastRow & r, const std::uint16_t * fixedBinRow) {
+    if (!simd)
+    {
+      return r.innerBegin;
+    }
+    kernel.rowStart = r.rowStart;
+    kernel.step = r.step;
+    kernel.fixedBins = fixedBinRow;
+    const IndexValueType x =
+      TsallisMetricDetail::CountNearestBinInteriorAVX2(Superclass::Dimension, kernel, r.innerBegin, r.innerEnd);
+    valid += static_cast<SizeValueType>(x - r.innerBegin);
+    usedSIMD = usedSIMD || x > r.innerBegin;
+    return x;
+  };
   auto count = [&](SizeValueType a, double m) {
     ++local[a * bins + map.MovingBin(m)];
     ++valid;
   };
-  // Any sample: exact overlap test, edge clamping, fixed bin read or fixed value interpolated.
-  auto exactSample = [&](const FastRow & r, const std::uint16_t * fixedBinRow, IndexValueType x) {
-    double          frac[Superclass::Dimension];
-    OffsetValueType offset;
-    if (!r.MovingSample(x, frac, offset))
-    {
-      return;
-    }
-    if (useFixedBins)
-    {
-      count(fixedBinRow[x * g.fixedStride[0]], g.Lerp(frac, offset));
-      return;
-    }
-    double fixedValue;
-    if (r.FixedValue(x, fixedValue))
-    {
-      count(map.FixedBin(fixedValue), g.Lerp(frac, offset));
-    }
-  };
-  auto visitRow = [&](const FastRow & r) {
-    if (sinceFlush + static_cast<SizeValueType>(r.end - r.begin) >= std::numeric_limits<std::uint32_t>::max())
-    {
-      flush();
-    }
-    sinceFlush += static_cast<SizeValueType>(r.end - r.begin);
-    const std::uint16_t * fixedBinRow = useFixedBins ? m_FixedBins.data() + (r.fixedRow - g.fixedBuffer) : nullptr;
-    for (IndexValueType head = r.begin; head < r.innerBegin; ++head)
-    {
-      exactSample(r, fixedBinRow, head);
-    }
-    IndexValueType x = r.innerBegin;
-    if (simd && r.innerEnd > r.innerBegin)
-    {
-      kernel.rowStart = r.rowStart;
-      kernel.step = r.step;
-      kernel.fixedBins = fixedBinRow;
-      x = TsallisMetricDetail::CountNearestBinInteriorAVX2(Superclass::Dimension, kernel, r.innerBegin, r.innerEnd);
-      valid += static_cast<SizeValueType>(x - r.innerBegin);
-      usedSIMD = usedSIMD || x > r.innerBegin;
-    }
-    for (; x < r.innerEnd; ++x)
-    {
-      double          frac[Superclass::Dimension];
-      OffsetValueType offset;
-      r.InteriorSample(x, frac, offset);
-      count(fixedBinRow[x * g.fixedStride[0]], g.Lerp(frac, offset));
-    }
-    for (IndexValueType tail = r.innerEnd; tail < r.end; ++tail)
-    {
-      exactSample(r, fixedBinRow, tail);
-    }
-  };
-  this->VisitRows(g, workUnit, useFixedBins, visitRow);
+  this->VisitBinnedRows(g, workUnit, map, useFixedBins, rowBegin, interior, count);
   flush();
   validPoints += valid;
+}
+
+itkTsallisMetricTemplate void
+itkTsallisMetricClass::AddParzenWindow(const BinMapping & map, SizeValueType fixedBin, double m, std::uint64_t * counts)
+{
+  SizeValueType first;
+  double        t;
+  map.ParzenBin(m, first, t);
+  double w[4];
+  TsallisMetricDetail::CubicBSplineWeights(t, w, nullptr);
+  // Fixed point, ParzenUnit per sample: w[1] and w[2] are at least 1/6, so the remainder given to w[2] is never
+  // negative and every sample adds exactly one unit.
+  const auto      unit = static_cast<double>(ParzenUnit);
+  const auto      q0 = static_cast<std::uint64_t>(w[0] * unit);
+  const auto      q1 = static_cast<std::uint64_t>(w[1] * unit);
+  const auto      q3 = static_cast<std::uint64_t>(w[3] * unit);
+  std::uint64_t * h = counts + fixedBin * map.movingBins + first;
+  h[0] += q0;
+  h[1] += q1;
+  h[2] += ParzenUnit - q0 - q1 - q3;
+  h[3] += q3;
 }
 
 itkTsallisMetricTemplate SizeValueType
 itkTsallisMetricClass::BuildJointHistogram(const SamplingGeometry & g, const BinMapping & map) const
 {
+  if (map.parzen && g.numberOfSamples >= (SizeValueType{ 1 } << 32))
+  {
+    itkExceptionMacro("ParzenWindow histograms hold at most 2^32 - 1 samples, and the sampling has "
+                      << g.numberOfSamples << ": sample fewer points (a sampled point set or a shrunk level).");
+  }
   const SizeValueType        cells = map.fixedBins * map.movingBins;
   std::vector<HistogramSums> units(g.numberOfWorkUnits);
   const bool                 simd = m_UseSIMD && !map.parzen && g.fast && IsSIMDAvailable();
   m_UsedSIMD = false;
   this->ParallelizeWorkUnits(g, [&](ThreadIdType w) {
     HistogramSums & unit = units[w];
-    if (map.parzen)
-    {
-      unit.weights.assign(cells, 0.0);
-    }
-    else
-    {
-      unit.counts.assign(cells, 0);
-    }
+    unit.counts.assign(cells, 0);
     if (g.fast && !map.parzen)
     {
       CountNearestBinFast(g, w, map, unit.counts.data(), unit.sums.validPoints, simd, unit.usedSIMD);
+      return;
+    }
+    if (g.fast)
+    {
+      SizeValueType valid = 0;
+      auto          add = [&](SizeValueType a, double m) {
+        AddParzenWindow(map, a, m, unit.counts.data());
+        ++valid;
+      };
+      this->VisitBinnedRows(
+        g,
+        w,
+        map,
+        this->UsesFixedBins(g),
+        [](SizeValueType) {},
+        [](const FastRow & r, const std::uint16_t *) { return r.innerBegin; },
+        add);
+      unit.sums.validPoints += valid;
       return;
     }
     auto visitor = [&](double f, double m) {
       const SizeValueType a = map.FixedBin(f);
       if (map.parzen)
       {
-        SizeValueType first;
-        double        t;
-        map.ParzenBin(m, first, t);
-        double w4[4];
-        TsallisMetricDetail::CubicBSplineWeights(t, w4, nullptr);
-        double * h = unit.weights.data() + a * map.movingBins + first;
-        h[0] += w4[0];
-        h[1] += w4[1];
-        h[2] += w4[2];
-        h[3] += w4[3];
+        AddParzenWindow(map, a, m, unit.counts.data());
       }
       else
       {
@@ -323,22 +372,9 @@ itkTsallisMetricClass::BuildJointHistogram(const SamplingGeometry & g, const Bin
     this->VisitSamples(g, w, false, visitor, unit.sums);
   });
 
-  // Reduction in work-unit order (integer counts: exact for any number of work units).
-  SizeValueType validPoints = 0;
-  m_Measures.Reset(map.fixedBins, map.movingBins);
-  std::vector<double> & joint = m_Measures.GetModifiableJointHistogram();
-  if (map.parzen)
-  {
-    for (const auto & unit : units)
-    {
-      validPoints += unit.sums.validPoints;
-      for (SizeValueType i = 0; i < cells; ++i)
-      {
-        joint[i] += unit.weights[i];
-      }
-    }
-    return validPoints;
-  }
+  // Reduction in work-unit order (integer counts, also the fixed-point Parzen weights: exact for any number of work
+  // units).
+  SizeValueType              validPoints = 0;
   std::vector<std::uint64_t> counts(cells, 0);
   for (const auto & unit : units)
   {
@@ -349,9 +385,12 @@ itkTsallisMetricClass::BuildJointHistogram(const SamplingGeometry & g, const Bin
       counts[i] += unit.counts[i];
     }
   }
+  m_Measures.Reset(map.fixedBins, map.movingBins);
+  std::vector<double> & joint = m_Measures.GetModifiableJointHistogram();
+  const double          scale = map.parzen ? 1.0 / static_cast<double>(ParzenUnit) : 1.0;
   for (SizeValueType i = 0; i < cells; ++i)
   {
-    joint[i] = static_cast<double>(counts[i]);
+    joint[i] = static_cast<double>(counts[i]) * scale;
   }
   return validPoints;
 }

@@ -951,6 +951,8 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
   EXPECT_TRUE(fast.quadratureResolution);
   EXPECT_FALSE(fast.blurToMatch);
   EXPECT_TRUE(paper.blurToMatch);
+  EXPECT_TRUE(fast.finestLevelParzenWindow);
+  EXPECT_FALSE(paper.finestLevelParzenWindow);
   const auto accurate = RegistrationType::GetPresetSchedule("accurate");
   EXPECT_EQ(accurate.samplingResolutions, paper.samplingResolutions);
   EXPECT_EQ(accurate.finalStepDivisor, 256.0);
@@ -958,10 +960,14 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
   EXPECT_EQ(accurate.finalRefinementDivisor, 4.0);
   EXPECT_FALSE(accurate.quadratureResolution);
   EXPECT_FALSE(accurate.blurToMatch);
+  EXPECT_TRUE(accurate.finestLevelParzenWindow);
   EXPECT_EQ(RegistrationType::GetPresetScheduleName(accurate), "accurate");
   auto blurred = accurate;
   blurred.blurToMatch = true;
   EXPECT_EQ(RegistrationType::GetPresetScheduleName(blurred), "custom");
+  auto nearest = accurate;
+  nearest.finestLevelParzenWindow = false;
+  EXPECT_EQ(RegistrationType::GetPresetScheduleName(nearest), "custom");
   EXPECT_EQ(RegistrationType::GetPresetScheduleNames(), std::vector<std::string>({ "paper", "fast", "accurate" }));
   EXPECT_THROW(RegistrationType::GetPresetSchedule("quick"), itk::ExceptionObject);
 
@@ -994,6 +1000,7 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
   EXPECT_FALSE(registration->GetBlurToMatch());
   EXPECT_EQ(registration->GetFinalRefinementDivisor(), 4.0);
   EXPECT_TRUE(registration->GetQuadratureResolution());
+  EXPECT_TRUE(registration->GetFinestLevelParzenWindow());
   EXPECT_EQ(registration->GetSchedule().name, "fast");
   registration->SetFinalStepDivisor(64.0);
   EXPECT_EQ(registration->GetSchedule().name, "custom");
@@ -1140,7 +1147,8 @@ TEST(MultiResolutionHillClimbingRegistration, BlurToMatchOffKeepsValuesAndCropsT
 }
 
 // The fast schedule recovers a shift the test applied itself, with the same result for 1 and 2 threads (nearest-bin
-// histograms are integer sums, so the values, and hence the path, do not depend on the work split).
+// histograms, and the fixed-point Parzen window histograms of its last level, are integer sums, so the values, and
+// hence the path, do not depend on the work split).
 TEST(MultiResolutionHillClimbingRegistration, FastScheduleRecoversAKnownShiftForAnyThreadCount)
 {
   using RegistrationType = itk::MultiResolutionHillClimbingRegistration<ImageType, ImageType>;
@@ -1192,4 +1200,69 @@ TEST(MultiResolutionHillClimbingRegistration, FastScheduleRecoversAKnownShiftFor
     EXPECT_EQ(results[0], results[1]) << "matched " << matched;
   }
   itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(savedThreads);
+}
+
+// FinestLevelParzenWindow switches a joint-histogram metric to Parzen windows for the last level only, restores the
+// caller's estimation afterwards, leaves other metrics alone, and the climb on the continuous value recovers a shift
+// the test applied itself.
+TEST(MultiResolutionHillClimbingRegistration, FinestLevelParzenWindowSwitchesOnlyTheLastLevel)
+{
+  using RegistrationType = itk::MultiResolutionHillClimbingRegistration<ImageType, ImageType>;
+  using MetricType = itk::NormalizedTsallisMutualInformationImageToImageMetricv4<ImageType>;
+  using Estimation = itk::TsallisMetricv4Enums::HistogramEstimation;
+  const auto fixed = MakeBlob(24.0, 22.0, 1.0);
+  const auto moving = MakeBlob(26.5, 20.75, 1.0); // moving = fixed shifted by (2.5, -1.25) mm
+  for (auto own : { Estimation::NearestBin, Estimation::ParzenWindow })
+  {
+    for (bool finestParzen : { false, true })
+    {
+      auto registration = RegistrationType::New();
+      EXPECT_FALSE(registration->GetFinestLevelParzenWindow()); // the paper's default
+      registration->SetFixedImage(fixed);
+      registration->SetMovingImage(moving);
+      auto metric = MetricType::New();
+      metric->SetNumberOfHistogramBins(32);
+      metric->SetHistogramEstimation(own);
+      registration->SetMetric(metric);
+      registration->SetSamplingResolutions({ 4.0, 2.0, 1.0 });
+      registration->SetFinalStepDivisor(32.0);
+      registration->SetResampleToCubicVoxels(false);
+      registration->SetFinestLevelParzenWindow(finestParzen);
+      std::vector<Estimation> perLevel;
+      registration->AddObserver(
+        itk::IterationEvent(), [&](const itk::EventObject &) { perLevel.push_back(metric->GetHistogramEstimation()); });
+      registration->Update();
+      const Estimation last = finestParzen ? Estimation::ParzenWindow : own;
+      EXPECT_EQ(perLevel, std::vector<Estimation>({ own, own, last })) << own << ' ' << finestParzen;
+      EXPECT_EQ(metric->GetHistogramEstimation(), own);
+      // The final value is the last level's measure at the result.
+      metric->SetHistogramEstimation(last);
+      EXPECT_EQ(registration->GetFinalMetricValue(), metric->GetValue());
+      metric->SetHistogramEstimation(own);
+      ImageType::PointType centre;
+      centre[0] = 24.0;
+      centre[1] = 22.0;
+      const auto mapped = registration->GetTransform()->TransformPoint(centre);
+      EXPECT_NEAR(mapped[0], 26.5, 0.1) << own << ' ' << finestParzen;
+      EXPECT_NEAR(mapped[1], 20.75, 0.1) << own << ' ' << finestParzen;
+    }
+  }
+
+  // A metric without a joint histogram runs exactly as without the option.
+  std::vector<double> results[2];
+  for (bool finestParzen : { false, true })
+  {
+    auto registration = RegistrationType::New();
+    registration->SetFixedImage(fixed);
+    registration->SetMovingImage(moving);
+    registration->SetMetric(itk::MeanSquaresImageToImageMetricv4<ImageType, ImageType>::New());
+    registration->SetSamplingResolutions({ 4.0, 2.0 });
+    registration->SetFinalStepDivisor(8.0);
+    registration->SetResampleToCubicVoxels(false);
+    registration->SetFinestLevelParzenWindow(finestParzen);
+    registration->Update();
+    results[finestParzen].assign(registration->GetTransform()->GetParameters().begin(),
+                                 registration->GetTransform()->GetParameters().end());
+  }
+  EXPECT_EQ(results[0], results[1]);
 }

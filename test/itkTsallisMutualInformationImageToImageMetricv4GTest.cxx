@@ -564,36 +564,52 @@ TEST(TsallisMetric, MasksAndSampledPointSets)
   EXPECT_EQ(sampled->GetNumberOfValidPoints(), dense->GetNumberOfValidPoints());
 }
 
-TEST(TsallisMetric, NearestBinValueIsIdenticalForAnyNumberOfWorkUnits)
+// Both estimations add integers per work unit (samples, or Parzen weights in fixed point), so the value does not
+// depend on how the samples are split, on the fast path and on the general one; a Parzen histogram's cells add up
+// to exactly the number of samples.
+TEST(TsallisMetric, ValueIsIdenticalForAnyNumberOfWorkUnits)
 {
   auto fixed = SmoothImage3D(24, 11);
   auto moving = SmoothImage3D(24, 12);
   auto euler = MakeEuler(fixed, 0.04, -0.02, 0.1, 1.1, 0.3, -0.8);
   auto fullMask = FullMask(fixed);
-  for (bool general : { false, true })
+  for (auto mode : { Enums::HistogramEstimation::NearestBin, Enums::HistogramEstimation::ParzenWindow })
   {
-    for (double q : { 0.9, 1.0, 1.2 })
+    for (bool general : { false, true })
     {
-      std::vector<double> values;
-      for (unsigned int units : { 1u, 2u, 4u, 7u })
+      for (double q : { 0.9, 1.0, 1.2 })
       {
-        auto metric = NMIMetric3D::New();
-        metric->SetFixedImage(fixed);
-        metric->SetMovingImage(moving);
-        metric->SetMovingTransform(euler);
-        metric->SetEntropicIndex(q);
-        if (general)
+        std::vector<double> values;
+        for (unsigned int units : { 1u, 2u, 4u, 7u })
         {
-          metric->SetFixedImageMask(fullMask);
+          auto metric = NMIMetric3D::New();
+          metric->SetFixedImage(fixed);
+          metric->SetMovingImage(moving);
+          metric->SetMovingTransform(euler);
+          metric->SetEntropicIndex(q);
+          metric->SetHistogramEstimation(mode);
+          if (general)
+          {
+            metric->SetFixedImageMask(fullMask);
+          }
+          metric->Initialize();
+          metric->SetMaximumNumberOfWorkUnits(units);
+          values.push_back(metric->GetValue());
+          EXPECT_EQ(metric->GetNumberOfWorkUnitsUsed(), units);
+          EXPECT_EQ(metric->GetUsedFastPath(), !general);
+          const auto & joint = metric->GetJointHistogram();
+          double       total = 0.0;
+          for (double cell : joint)
+          {
+            EXPECT_GE(cell, 0.0);
+            total += cell;
+          }
+          EXPECT_EQ(total, static_cast<double>(metric->GetNumberOfValidPoints()));
         }
-        metric->Initialize();
-        metric->SetMaximumNumberOfWorkUnits(units);
-        values.push_back(metric->GetValue());
-        EXPECT_EQ(metric->GetNumberOfWorkUnitsUsed(), units);
-      }
-      for (double v : values)
-      {
-        EXPECT_EQ(v, values[0]); // bit-identical
+        for (double v : values)
+        {
+          EXPECT_EQ(v, values[0]) << mode << (general ? ", general path" : ", fast path"); // bit-identical
+        }
       }
     }
   }

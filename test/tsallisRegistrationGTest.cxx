@@ -404,10 +404,22 @@ TEST(RegistrationSchedule, PresetsAndTheOptionsThatReplaceThem)
   EXPECT_EQ(accurate.finalRefinementDivisor, 4.0);
   EXPECT_FALSE(accurate.blurToMatch);
   EXPECT_FALSE(accurate.quadratureResolution);
+  EXPECT_TRUE(accurate.finestLevelParzenWindow);
+  EXPECT_FALSE(read({ "--preset", "paper" }).finestLevelParzenWindow);
   EXPECT_EQ(tsallis::ScheduleName(accurate), "accurate");
-  EXPECT_EQ(
-    tsallis::ScheduleName(read({ "--border-exclusion", "3", "--refinement-divisor", "4", "--match-blur", "off" })),
-    "accurate");
+  EXPECT_EQ(tsallis::ScheduleName(read({ "--preset",
+                                         "paper",
+                                         "--border-exclusion",
+                                         "3",
+                                         "--refinement-divisor",
+                                         "4",
+                                         "--match-blur",
+                                         "off",
+                                         "--finest-histogram",
+                                         "parzen" })),
+            "accurate");
+  EXPECT_EQ(tsallis::ScheduleName(read({ "--preset", "accurate", "--finest-histogram", "nearest" })), "custom");
+  EXPECT_FALSE(read({ "--preset", "fast", "--finest-histogram", "nearest" }).finestLevelParzenWindow);
   EXPECT_EQ(tsallis::ScheduleName(read({ "--preset", "accurate", "--match-blur", "on" })), "custom");
   EXPECT_EQ(tsallis::ScheduleName(read({ "--preset", "fast", "--quadrature", "off" })), "custom");
   EXPECT_TRUE(read({ "--match-blur", "on" }).blurToMatch);
@@ -421,7 +433,8 @@ TEST(RegistrationSchedule, PresetsAndTheOptionsThatReplaceThem)
   // Bad values of the new options are usage errors.
   for (const std::vector<std::string> bad : { std::vector<std::string>{ "--match-blur", "maybe" },
                                               std::vector<std::string>{ "--border-exclusion", "-1" },
-                                              std::vector<std::string>{ "--quadrature", "yes" } })
+                                              std::vector<std::string>{ "--quadrature", "yes" },
+                                              std::vector<std::string>{ "--finest-histogram", "linear" } })
   {
     EXPECT_THROW(read(bad), tsallis::UsageError) << bad[0];
   }
@@ -449,6 +462,7 @@ TEST(RegistrationSchedule, FastPresetOnTheClassicPairForOneAndTwoThreads)
   options.finalRefinementDivisor = schedule.finalRefinementDivisor;
   options.quadratureResolution = schedule.quadratureResolution;
   options.blurToMatch = schedule.blurToMatch;
+  options.finestLevelParzenWindow = schedule.finestLevelParzenWindow;
   options.levelsFromPreset = true;
   std::vector<double>     parameters[2];
   const itk::ThreadIdType saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();

@@ -66,7 +66,8 @@ ScheduleFor(const RegistrationOptions & options)
                                                 options.matchedBorderExclusion,
                                                 options.finalRefinementDivisor,
                                                 options.quadratureResolution,
-                                                options.blurToMatch };
+                                                options.blurToMatch,
+                                                options.finestLevelParzenWindow };
   const auto &                        names = RegistrationType::GetPresetScheduleNames();
   if (options.levelsFromPreset && std::find(names.begin(), names.end(), options.preset) != names.end())
   {
@@ -108,6 +109,10 @@ AddScheduleOptions(ArgumentParser & parser, const std::string & levelsOption, co
     {
       presets += ", no matching blur";
     }
+    if (schedule.finestLevelParzenWindow)
+    {
+      presets += ", Parzen-window histogram at the finest level";
+    }
   }
   parser.AddOption(
     "preset", "NAME", "registration schedule (" + presets + "); the options below replace its values", defaultPreset);
@@ -128,6 +133,11 @@ AddScheduleOptions(ArgumentParser & parser, const std::string & levelsOption, co
                    "(default: the preset's)");
   parser.AddOption(
     "refinement-divisor", "D", "end with a parabolic refinement over finest/D mm; 0: off (default: the preset's)");
+  parser.AddOption("finest-histogram",
+                   "nearest|parzen",
+                   "joint histogram of the finest level of mi, nmi, mit, nmit and ecc: nearest, one bin per sample "
+                   "(the paper's; the other levels always); parzen, cubic B-spline windows, a value continuous in "
+                   "the transform (default: the preset's)");
 }
 
 void
@@ -150,6 +160,9 @@ ReadScheduleOptions(const ArgumentParser & parser, const std::string & levelsOpt
                                                             : schedule.quadratureResolution;
   options.blurToMatch =
     parser.IsSet("match-blur") ? parser.GetChoice("match-blur", { "off", "on" }) == "on" : schedule.blurToMatch;
+  options.finestLevelParzenWindow = parser.IsSet("finest-histogram")
+                                      ? parser.GetChoice("finest-histogram", { "nearest", "parzen" }) == "parzen"
+                                      : schedule.finestLevelParzenWindow;
 }
 
 std::string
@@ -185,6 +198,10 @@ AddRegistrationRecord(Json & record, const RegistrationOptions & options)
   if (!options.blurToMatch)
   {
     record.Set("blur_to_match", false);
+  }
+  if (options.finestLevelParzenWindow)
+  {
+    record.Set("finest_histogram", "parzen");
   }
 }
 

@@ -67,12 +67,13 @@ struct RegistrationOptions
    * preset's, and a 2D registration then runs the 2D preset's levels (the fast preset ends at 1.5 mm in 2D, 2 mm
    * in 3D). Levels given explicitly are always run as given. */
   bool   levelsFromPreset{ false };
-  double matchedBorderExclusion{ 0.0 }; ///< sigmas; the preset's (MultiResolutionHillClimbingRegistration)
-  double finalRefinementDivisor{ 0.0 }; ///< 0: no parabolic refinement; the preset's
-  bool   quadratureResolution{ false }; ///< the preset's
-  bool   blurToMatch{ true };           ///< resolution matching blurs the sharper image; the preset's
-  double fixedFWHM{ 0.0 };              ///< mm; resolution matching when both are > 0
-  double movingFWHM{ 0.0 };             ///< mm
+  double matchedBorderExclusion{ 0.0 };    ///< sigmas; the preset's (MultiResolutionHillClimbingRegistration)
+  double finalRefinementDivisor{ 0.0 };    ///< 0: no parabolic refinement; the preset's
+  bool   quadratureResolution{ false };    ///< the preset's
+  bool   blurToMatch{ true };              ///< resolution matching blurs the sharper image; the preset's
+  bool   finestLevelParzenWindow{ false }; ///< the last level's histogram in Parzen windows; the preset's
+  double fixedFWHM{ 0.0 };                 ///< mm; resolution matching when both are > 0
+  double movingFWHM{ 0.0 };                ///< mm
   /** hill-climbing (the paper's HillClimbingOptimizerv4) or regular-step (RegularStepGradientDescentOptimizerv4 with
    * the same per-level schedule, for comparison; needs a differentiable measure: mattes or ncc, or mi, nmi, ecc, mit,
    * nmit, whose histograms then use Parzen windows instead of nearest bins). */
