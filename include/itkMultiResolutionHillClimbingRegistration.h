@@ -119,6 +119,9 @@ public:
   using TransformPointer = typename TransformType::Pointer;
   using InitialTransformType = Transform<double, ImageDimension, ImageDimension>;
   using MetricType = ImageToImageMetricv4<InternalImageType, InternalImageType, InternalImageType, double>;
+  /** The initial step of the Parzen stage of FinestLevelParzenWindow: the finest resolution over this. */
+  static constexpr double ParzenStageStartDivisor = 16.0;
+
   /** The metrics whose histogram estimation FinestLevelParzenWindow switches. */
   using JointHistogramMetricType =
     TsallisJointHistogramImageToImageMetricv4<InternalImageType, InternalImageType, InternalImageType, double>;
@@ -204,11 +207,12 @@ public:
    *   take voxel sizes into the effective resolution in quadrature (QuadratureResolution), do not blur the sharper
    *   image when resolutions are given (BlurToMatch off) but leave out its border of 2 matching sigmas
    *   (MatchedBorderExclusion), and end with a parabolic refinement over a quarter of the finest resolution
-   *   (FinalRefinementDivisor 4);
+   *   (FinalRefinementDivisor 4), after a Parzen-window stage from finest/16 mm (FinestLevelParzenWindow);
    * - "accurate": the paper's levels and steps (6, 3, 1.5 mm, final step 1.5/256 mm), no matching blur with a border
-   *   of 3 matching sigmas left out, and the parabolic refinement over 1.5/4 mm.
-   * The fast and accurate values were chosen on phantoms of two generators (colin-rire, fuzzy) and then measured on
-   * a third that no choice was made on (modern): see the README's "Accuracy across phantom generators".
+   *   of 3 matching sigmas left out, a Parzen-window stage from 1.5/16 mm (FinestLevelParzenWindow) and the
+   *   parabolic refinement over 1.5/4 mm.
+   * The fast and accurate values were chosen on phantoms of three generators (colin-rire, fuzzy, modern) and then
+   * measured on a fourth that no choice was made on (inia): see the README's "Accuracy across phantom generators".
    * Throws itk::ExceptionObject for any other name. */
   static Schedule
   GetPresetSchedule(const std::string & name);
@@ -290,15 +294,18 @@ public:
   itkGetConstMacro(BlurToMatch, bool);
   itkBooleanMacro(BlurToMatch);
 
-  /** Whether the last level estimates the joint histogram with Parzen windows (default off, the paper's nearest
-   * bins). It applies to the metrics of this module that estimate a joint histogram
-   * (TsallisJointHistogramImageToImageMetricv4 and its subclasses: mi, nmi, mit, nmit, ecc); the metric's own
-   * HistogramEstimation is used on the other levels and restored after Update(), and other metrics are not
-   * changed. With nearest bins the value is piecewise constant in the parameters: at the finest level, where the
-   * steps become a fraction of a voxel, the climb then stops on one of the plateaus around the optimum, and on
-   * noisy PET far from it (up to 2 mm on the validation corpus). The cubic B-spline window makes the value
-   * continuous, so that the finest steps and the parabolic refinement follow the measure's real slope, at about
-   * twice the cost of the last level's evaluations. FinalMetricValue is then the Parzen-window value. */
+  /** Whether the last level ends with the joint histogram estimated in Parzen windows (default off, the paper's
+   * nearest bins). It applies to the metrics of this module that estimate a joint histogram
+   * (TsallisJointHistogramImageToImageMetricv4 and its subclasses: mi, nmi, mit, nmit, ecc); other metrics are not
+   * changed, and the metric's own HistogramEstimation is restored after Update(). With nearest bins the value is
+   * piecewise constant in the parameters: at the finest level, where the steps become a fraction of a voxel, the
+   * climb stops on one of the plateaus around the optimum, on noisy PET up to 2 mm from it on the validation
+   * corpus. The cubic B-spline window makes the value continuous, so that the finest steps and the parabolic
+   * refinement follow the measure's real slope; an evaluation costs about 3.5 times a nearest-bin one.
+   * With HillClimbingOptimizerv4 and a final step below \f$r_{\mathrm{last}}/16\f$, the last level climbs with
+   * nearest bins down to the step \f$r_{\mathrm{last}}/16\f$ and a Parzen stage follows (an extra LevelReport,
+   * level number = number of levels) from that step down to the final step, with the parabolic refinement;
+   * otherwise the whole last level uses Parzen windows. FinalMetricValue is then the Parzen-window value. */
   itkSetMacro(FinestLevelParzenWindow, bool);
   itkGetConstMacro(FinestLevelParzenWindow, bool);
   itkBooleanMacro(FinestLevelParzenWindow);
@@ -398,6 +405,14 @@ private:
   BeginLevel(unsigned int level);
   void
   EndLevel();
+
+  /** FinestLevelParzenWindow with the hill climber and a final step below the Parzen stage's first step. */
+  bool
+  HasParzenStage() const;
+
+  /** The Parzen stage after the last level (FinestLevelParzenWindow). */
+  void
+  RunParzenStage();
   SizeValueType
   OptimizerEvaluations() const;
 

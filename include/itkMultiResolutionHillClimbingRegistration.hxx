@@ -470,20 +470,29 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::BeginLevel(u
   report.initialStepLength = report.samplingResolution;
   report.minimumStepLength =
     level < last ? m_SamplingResolutions[level + 1] : m_SamplingResolutions[last] / m_FinalStepDivisor;
+  const bool parzenStage = level == last && this->HasParzenStage();
+  if (parzenStage)
+  {
+    // The nearest-bin climb stops where the Parzen stage starts, which refines instead.
+    report.minimumStepLength =
+      std::max(report.minimumStepLength, m_SamplingResolutions[last] / ParzenStageStartDivisor);
+  }
   if (auto * hill = dynamic_cast<HillClimbingOptimizerType *>(m_Optimizer.GetPointer()))
   {
     hill->SetInitialStepLength(report.initialStepLength);
     hill->SetMinimumStepLength(report.minimumStepLength);
-    hill->SetParabolicRefinementStep(
-      level == last && m_FinalRefinementDivisor > 0.0 ? m_SamplingResolutions[last] / m_FinalRefinementDivisor : 0.0);
+    hill->SetParabolicRefinementStep(level == last && !parzenStage && m_FinalRefinementDivisor > 0.0
+                                       ? m_SamplingResolutions[last] / m_FinalRefinementDivisor
+                                       : 0.0);
   }
   else if (auto * rsgd = dynamic_cast<RegularStepGradientDescentOptimizerv4<double> *>(m_Optimizer.GetPointer()))
   {
     rsgd->SetLearningRate(report.initialStepLength);
     rsgd->SetMinimumStepLength(report.minimumStepLength);
   }
-  if (m_FinestLevelParzenWindow)
+  if (m_FinestLevelParzenWindow && !parzenStage)
   {
+    // Another optimiser: the whole last level in Parzen windows.
     if (auto * histogramMetric = dynamic_cast<JointHistogramMetricType *>(m_Metric.GetPointer()))
     {
       histogramMetric->SetHistogramEstimation(level == last ? TsallisMetricv4Enums::HistogramEstimation::ParzenWindow
@@ -492,6 +501,40 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::BeginLevel(u
   }
   m_LevelReports.push_back(report);
   m_LevelStartTime = MultiResolutionHillClimbingRegistrationDetail::Seconds();
+}
+
+template <typename TFixedImage, typename TMovingImage>
+bool
+MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::HasParzenStage() const
+{
+  return m_FinestLevelParzenWindow && dynamic_cast<const HillClimbingOptimizerType *>(m_Optimizer.GetPointer()) &&
+         dynamic_cast<const JointHistogramMetricType *>(m_Metric.GetPointer()) &&
+         m_SamplingResolutions.back() / m_FinalStepDivisor < m_SamplingResolutions.back() / ParzenStageStartDivisor;
+}
+
+template <typename TFixedImage, typename TMovingImage>
+void
+MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::RunParzenStage()
+{
+  // The finest level's images, virtual domain and transform are still the metric's: climb on from the result of
+  // the nearest-bin climb with the continuous Parzen-window value.
+  auto *             hill = dynamic_cast<HillClimbingOptimizerType *>(m_Optimizer.GetPointer());
+  auto *             histogramMetric = dynamic_cast<JointHistogramMetricType *>(m_Metric.GetPointer());
+  const unsigned int last = static_cast<unsigned int>(m_SamplingResolutions.size()) - 1;
+  LevelReport        report = m_LevelReports.back();
+  report.level = last + 1;
+  report.initialStepLength = m_SamplingResolutions[last] / ParzenStageStartDivisor;
+  report.minimumStepLength = m_SamplingResolutions[last] / m_FinalStepDivisor;
+  report.stopCondition.clear();
+  histogramMetric->SetHistogramEstimation(TsallisMetricv4Enums::HistogramEstimation::ParzenWindow);
+  hill->SetInitialStepLength(report.initialStepLength);
+  hill->SetMinimumStepLength(report.minimumStepLength);
+  hill->SetParabolicRefinementStep(
+    m_FinalRefinementDivisor > 0.0 ? m_SamplingResolutions[last] / m_FinalRefinementDivisor : 0.0);
+  m_LevelReports.push_back(report);
+  m_LevelStartTime = MultiResolutionHillClimbingRegistrationDetail::Seconds();
+  m_Optimizer->StartOptimization();
+  this->EndLevel();
 }
 
 template <typename TFixedImage, typename TMovingImage>
@@ -636,6 +679,10 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Update()
   {
     m_Registration->Update();
     this->EndLevel();
+    if (this->HasParzenStage())
+    {
+      this->RunParzenStage();
+    }
     // The value (and any entropies the metric keeps) at the final transform, finest level.
     m_FinalMetricValue = m_Metric->GetValue();
   }

@@ -96,9 +96,10 @@ itkTsallisMetricTemplate struct itkTsallisMetricClass::BinMapping
   {
     double c = (m - movingMinimum) * movingScale - 0.5;
     c = std::min(std::max(c, -0.5), static_cast<double>(lastBin) + 0.5);
-    const double fl = std::floor(c);
-    t = c - fl;
-    first = static_cast<SizeValueType>(static_cast<IndexValueType>(fl) + 1); // (floor(c) - 1) + 2 padding bins
+    // floor(c) by truncation, c + 1 being positive (a call to floor would cost more than the rest of the window).
+    const IndexValueType fl = static_cast<IndexValueType>(c + 1.0) - 1;
+    t = c - static_cast<double>(fl);
+    first = static_cast<SizeValueType>(fl + 1); // (floor(c) - 1) + 2 padding bins
   }
 };
 
@@ -308,10 +309,11 @@ itkTsallisMetricClass::AddParzenWindow(const BinMapping & map, SizeValueType fix
   TsallisMetricDetail::CubicBSplineWeights(t, w, nullptr);
   // Fixed point, ParzenUnit per sample: w[1] and w[2] are at least 1/6, so the remainder given to w[2] is never
   // negative and every sample adds exactly one unit.
+  // (Signed conversions: x86 converts a double to a signed integer in one instruction, to an unsigned one in several.)
   const auto      unit = static_cast<double>(ParzenUnit);
-  const auto      q0 = static_cast<std::uint64_t>(w[0] * unit);
-  const auto      q1 = static_cast<std::uint64_t>(w[1] * unit);
-  const auto      q3 = static_cast<std::uint64_t>(w[3] * unit);
+  const auto      q0 = static_cast<std::uint64_t>(static_cast<std::int64_t>(w[0] * unit));
+  const auto      q1 = static_cast<std::uint64_t>(static_cast<std::int64_t>(w[1] * unit));
+  const auto      q3 = static_cast<std::uint64_t>(static_cast<std::int64_t>(w[3] * unit));
   std::uint64_t * h = counts + fixedBin * map.movingBins + first;
   h[0] += q0;
   h[1] += q1;

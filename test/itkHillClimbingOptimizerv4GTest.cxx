@@ -1202,9 +1202,11 @@ TEST(MultiResolutionHillClimbingRegistration, FastScheduleRecoversAKnownShiftFor
   itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(savedThreads);
 }
 
-// FinestLevelParzenWindow switches a joint-histogram metric to Parzen windows for the last level only, restores the
-// caller's estimation afterwards, leaves other metrics alone, and the climb on the continuous value recovers a shift
-// the test applied itself.
+// FinestLevelParzenWindow: with the hill climber and a final step below finest/16, the last level climbs with the
+// metric's own estimation down to finest/16 and a Parzen-window stage follows down to the final step (an extra
+// level report); with a final step of finest/16 or more the whole last level uses Parzen windows. The caller's
+// estimation is restored afterwards, other metrics are left alone, and the climb on the continuous value recovers a
+// shift the test applied itself.
 TEST(MultiResolutionHillClimbingRegistration, FinestLevelParzenWindowSwitchesOnlyTheLastLevel)
 {
   using RegistrationType = itk::MultiResolutionHillClimbingRegistration<ImageType, ImageType>;
@@ -1212,39 +1214,70 @@ TEST(MultiResolutionHillClimbingRegistration, FinestLevelParzenWindowSwitchesOnl
   using Estimation = itk::TsallisMetricv4Enums::HistogramEstimation;
   const auto fixed = MakeBlob(24.0, 22.0, 1.0);
   const auto moving = MakeBlob(26.5, 20.75, 1.0); // moving = fixed shifted by (2.5, -1.25) mm
-  for (auto own : { Estimation::NearestBin, Estimation::ParzenWindow })
+  EXPECT_EQ(RegistrationType::ParzenStageStartDivisor, 16.0);
+  for (double finalStepDivisor : { 32.0, 8.0 })
   {
-    for (bool finestParzen : { false, true })
+    for (auto own : { Estimation::NearestBin, Estimation::ParzenWindow })
     {
-      auto registration = RegistrationType::New();
-      EXPECT_FALSE(registration->GetFinestLevelParzenWindow()); // the paper's default
-      registration->SetFixedImage(fixed);
-      registration->SetMovingImage(moving);
-      auto metric = MetricType::New();
-      metric->SetNumberOfHistogramBins(32);
-      metric->SetHistogramEstimation(own);
-      registration->SetMetric(metric);
-      registration->SetSamplingResolutions({ 4.0, 2.0, 1.0 });
-      registration->SetFinalStepDivisor(32.0);
-      registration->SetResampleToCubicVoxels(false);
-      registration->SetFinestLevelParzenWindow(finestParzen);
-      std::vector<Estimation> perLevel;
-      registration->AddObserver(
-        itk::IterationEvent(), [&](const itk::EventObject &) { perLevel.push_back(metric->GetHistogramEstimation()); });
-      registration->Update();
-      const Estimation last = finestParzen ? Estimation::ParzenWindow : own;
-      EXPECT_EQ(perLevel, std::vector<Estimation>({ own, own, last })) << own << ' ' << finestParzen;
-      EXPECT_EQ(metric->GetHistogramEstimation(), own);
-      // The final value is the last level's measure at the result.
-      metric->SetHistogramEstimation(last);
-      EXPECT_EQ(registration->GetFinalMetricValue(), metric->GetValue());
-      metric->SetHistogramEstimation(own);
-      ImageType::PointType centre;
-      centre[0] = 24.0;
-      centre[1] = 22.0;
-      const auto mapped = registration->GetTransform()->TransformPoint(centre);
-      EXPECT_NEAR(mapped[0], 26.5, 0.1) << own << ' ' << finestParzen;
-      EXPECT_NEAR(mapped[1], 20.75, 0.1) << own << ' ' << finestParzen;
+      for (bool finestParzen : { false, true })
+      {
+        auto registration = RegistrationType::New();
+        EXPECT_FALSE(registration->GetFinestLevelParzenWindow()); // the paper's default
+        registration->SetFixedImage(fixed);
+        registration->SetMovingImage(moving);
+        auto metric = MetricType::New();
+        metric->SetNumberOfHistogramBins(32);
+        metric->SetHistogramEstimation(own);
+        registration->SetMetric(metric);
+        registration->SetSamplingResolutions({ 4.0, 2.0, 1.0 });
+        registration->SetFinalStepDivisor(finalStepDivisor);
+        registration->SetFinalRefinementDivisor(4.0);
+        registration->SetResampleToCubicVoxels(false);
+        registration->SetFinestLevelParzenWindow(finestParzen);
+        std::vector<Estimation> perLevel;
+        registration->AddObserver(itk::IterationEvent(), [&](const itk::EventObject &) {
+          perLevel.push_back(metric->GetHistogramEstimation());
+        });
+        registration->Update();
+        const bool              stage = finestParzen && finalStepDivisor > 16.0;
+        std::vector<Estimation> expected{ own, own, finestParzen && !stage ? Estimation::ParzenWindow : own };
+        if (stage)
+        {
+          expected.push_back(Estimation::ParzenWindow);
+        }
+        EXPECT_EQ(perLevel, expected) << own << ' ' << finestParzen << ' ' << finalStepDivisor;
+        const auto & reports = registration->GetLevelReports();
+        ASSERT_EQ(reports.size(), expected.size());
+        // The refinement ends the last climb only.
+        for (std::size_t l = 0; l < reports.size(); ++l)
+        {
+          EXPECT_EQ(reports[l].stopCondition.find("parabolic refinement") != std::string::npos, l + 1 == reports.size())
+            << l << ": " << reports[l].stopCondition;
+        }
+        if (stage)
+        {
+          EXPECT_EQ(reports[2].minimumStepLength, 1.0 / 16.0);
+          EXPECT_EQ(reports[3].level, 3u);
+          EXPECT_EQ(reports[3].samplingResolution, 1.0);
+          EXPECT_EQ(reports[3].initialStepLength, 1.0 / 16.0);
+          EXPECT_EQ(reports[3].minimumStepLength, 1.0 / 32.0);
+        }
+        else
+        {
+          EXPECT_EQ(reports[2].minimumStepLength, 1.0 / finalStepDivisor);
+        }
+        EXPECT_EQ(metric->GetHistogramEstimation(), own);
+        // The final value is the last climb's measure at the result.
+        metric->SetHistogramEstimation(finestParzen ? Estimation::ParzenWindow : own);
+        EXPECT_EQ(registration->GetFinalMetricValue(), metric->GetValue());
+        metric->SetHistogramEstimation(own);
+        ImageType::PointType centre;
+        centre[0] = 24.0;
+        centre[1] = 22.0;
+        const auto mapped = registration->GetTransform()->TransformPoint(centre);
+        EXPECT_NEAR(mapped[0], 26.5, 0.1) << own << ' ' << finestParzen;
+        EXPECT_NEAR(mapped[1], 20.75, 0.1) << own << ' ' << finestParzen;
+      }
     }
   }
 

@@ -471,13 +471,18 @@ TEST(RegistrationSchedule, FastPresetOnTheClassicPairForOneAndTwoThreads)
     itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(threads);
     const auto result = tsallis::RegisterImages<2>(fixed, moving, options);
     EXPECT_EQ(result.schedule, "fast");
-    ASSERT_EQ(result.levels.size(), 2u);
+    // Two levels and the Parzen-window stage of the last one, from 1.5/16 to 1.5/32 mm.
+    ASSERT_EQ(result.levels.size(), 3u);
     EXPECT_EQ(result.levels[1].samplingResolution, 1.5);
-    EXPECT_EQ(result.levels[1].minimumStepLength, 1.5 / 32.0);
-    // The last level's stop condition tells of the parabolic refinement over 1.5 / 4 mm.
-    EXPECT_NE(result.levels[1].stopCondition.find("parabolic refinement over +-0.375"), std::string::npos)
-      << result.levels[1].stopCondition;
+    EXPECT_EQ(result.levels[1].minimumStepLength, 1.5 / 16.0);
+    EXPECT_EQ(result.levels[2].samplingResolution, 1.5);
+    EXPECT_EQ(result.levels[2].initialStepLength, 1.5 / 16.0);
+    EXPECT_EQ(result.levels[2].minimumStepLength, 1.5 / 32.0);
+    // The last climb's stop condition tells of the parabolic refinement over 1.5 / 4 mm.
+    EXPECT_NE(result.levels[2].stopCondition.find("parabolic refinement over +-0.375"), std::string::npos)
+      << result.levels[2].stopCondition;
     EXPECT_EQ(result.levels[0].stopCondition.find("parabolic"), std::string::npos);
+    EXPECT_EQ(result.levels[1].stopCondition.find("parabolic"), std::string::npos);
     const auto * found = AsMatrixOffset<2>(result);
     ASSERT_NE(found, nullptr);
     auto truth = SoftwareGuideTruth();
@@ -494,7 +499,7 @@ TEST(RegistrationSchedule, FastPresetOnTheClassicPairForOneAndTwoThreads)
   // Levels given explicitly (--preset fast --levels 4,2) are run as given, in 2D too.
   options.levelsFromPreset = false;
   const auto given = tsallis::RegisterImages<2>(fixed, moving, options);
-  ASSERT_EQ(given.levels.size(), 2u);
+  ASSERT_EQ(given.levels.size(), 3u);
   EXPECT_EQ(given.levels[1].samplingResolution, 2.0);
   EXPECT_EQ(given.schedule, "custom");
 }
