@@ -40,6 +40,10 @@ NewImageLike(const PhantomImageType * reference, float value);
 std::size_t
 VoxelCount(const itk::ImageBase<3> * image);
 
+/** Signed Euclidean distance (mm) to the border of mask > 0: positive outside, negative inside (ITK's Maurer). */
+PhantomImageType::Pointer
+SignedDistance(const PhantomImageType * mask);
+
 /** Euclidean distance (mm) of every voxel to the voxels where mask > 0 (0 inside), ITK's Maurer transform. */
 std::vector<float>
 DistanceToMask(const PhantomImageType * mask);

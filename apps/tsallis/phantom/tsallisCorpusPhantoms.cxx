@@ -67,9 +67,8 @@ VoxelCount(const itk::ImageBase<3> * image)
   return size[0] * size[1] * size[2];
 }
 
-/** Euclidean distance (mm) of every voxel to the voxels where mask > 0 (0 inside), ITK's Maurer transform. */
-std::vector<float>
-DistanceToMask(const PhantomImageType * mask)
+PhantomImageType::Pointer
+SignedDistance(const PhantomImageType * mask)
 {
   auto binary = LabelImageType::New();
   binary->CopyInformation(mask);
@@ -87,7 +86,18 @@ DistanceToMask(const PhantomImageType * mask)
   distance->SetSquaredDistance(false);
   distance->SetUseImageSpacing(true);
   distance->Update();
-  const float *      d = distance->GetOutput()->GetBufferPointer();
+  PhantomImageType::Pointer out = distance->GetOutput();
+  out->DisconnectPipeline();
+  return out;
+}
+
+/** Euclidean distance (mm) of every voxel to the voxels where mask > 0 (0 inside), ITK's Maurer transform. */
+std::vector<float>
+DistanceToMask(const PhantomImageType * mask)
+{
+  const std::size_t  n = VoxelCount(mask);
+  const auto         signedDistance = SignedDistance(mask);
+  const float *      d = signedDistance->GetBufferPointer();
   std::vector<float> result(n);
   for (std::size_t i = 0; i < n; ++i)
   {

@@ -177,31 +177,6 @@ ThreeMeans(const std::vector<float> & values)
   return means;
 }
 
-/** Signed Euclidean distance (mm) to the border of mask > 0: positive outside, negative inside (ITK's Maurer). */
-PhantomImageType::Pointer
-SignedDistance(const PhantomImageType * mask)
-{
-  auto binary = LabelImageType::New();
-  binary->CopyInformation(mask);
-  binary->SetRegions(mask->GetLargestPossibleRegion());
-  binary->Allocate();
-  const std::size_t n = VoxelCount(mask);
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    binary->GetBufferPointer()[i] = mask->GetBufferPointer()[i] > 0.0f ? 1 : 0;
-  }
-  auto distance = itk::SignedMaurerDistanceMapImageFilter<LabelImageType, PhantomImageType>::New();
-  distance->SetInput(binary);
-  distance->SetBackgroundValue(0);
-  distance->SetInsideIsPositive(false);
-  distance->SetSquaredDistance(false);
-  distance->SetUseImageSpacing(true);
-  distance->Update();
-  PhantomImageType::Pointer out = distance->GetOutput();
-  out->DisconnectPipeline();
-  return out;
-}
-
 /** A grid centred on the given physical point. */
 PhantomGeometry
 GeometryCentredAt(const itk::Size<3> & size, const std::array<double, 3> & spacing,
