@@ -19,6 +19,7 @@
 #define itkFastCorrelationImageToImageMetricv4_h
 
 #include "itkOverlapSamplingImageToImageMetricv4.h"
+#include "itkTsallisRegistrationMacro.h"
 
 #include <cmath>
 
@@ -74,7 +75,7 @@ public:
   using typename Superclass::MeasureType;
 
   itkNewMacro(Self);
-  itkTypeMacro(FastCorrelationImageToImageMetricv4, OverlapSamplingImageToImageMetricv4);
+  itkOverrideGetNameOfClassMacro(FastCorrelationImageToImageMetricv4);
 
   /** The correlation coefficient rho of the last evaluation (0 when an image is constant over the overlap). */
   itkGetConstMacro(CorrelationCoefficient, double);

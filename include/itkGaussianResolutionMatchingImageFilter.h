@@ -19,6 +19,7 @@
 #define itkGaussianResolutionMatchingImageFilter_h
 
 #include "itkImageToImageFilter.h"
+#include "itkTsallisRegistrationMacro.h"
 
 namespace itk
 {
@@ -59,7 +60,7 @@ public:
   using ConstPointer = SmartPointer<const Self>;
 
   itkNewMacro(Self);
-  itkTypeMacro(GaussianResolutionMatchingImageFilter, ImageToImageFilter);
+  itkOverrideGetNameOfClassMacro(GaussianResolutionMatchingImageFilter);
 
   static constexpr unsigned int ImageDimension = TInputImage::ImageDimension;
 

@@ -23,6 +23,7 @@
 #include "itkObject.h"
 #include "itkObjectFactory.h"
 #include "itkPoint.h"
+#include "itkTsallisRegistrationMacro.h"
 
 #include <vector>
 
@@ -99,7 +100,7 @@ public:
   using ConstPointer = SmartPointer<const Self>;
 
   itkNewMacro(Self);
-  itkTypeMacro(HalfCircleOverlapModel, Object);
+  itkOverrideGetNameOfClassMacro(HalfCircleOverlapModel);
 
   using PointType = Point<double, 2>;
   /** A polygon as its vertices in counter-clockwise order (the last vertex connects to the first). */

@@ -19,6 +19,7 @@
 #define itkHillClimbingOptimizerv4_h
 
 #include "itkObjectToObjectOptimizerBase.h"
+#include "itkTsallisRegistrationMacro.h"
 
 #include <cstdint>
 #include <map>
@@ -154,7 +155,7 @@ public:
   itkNewMacro(Self);
 
   /** Run-time type information (and related methods). */
-  itkTypeMacro(HillClimbingOptimizerv4Template, ObjectToObjectOptimizerBaseTemplate);
+  itkOverrideGetNameOfClassMacro(HillClimbingOptimizerv4Template);
 
   using InternalComputationValueType = TInternalComputationValueType;
   using typename Superclass::MeasureType;

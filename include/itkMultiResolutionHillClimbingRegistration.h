@@ -24,6 +24,7 @@
 #include "itkMatrixOffsetTransformBase.h"
 #include "itkMultiResolutionHillClimbingRegistrationEnums.h"
 #include "itkObject.h"
+#include "itkTsallisRegistrationMacro.h"
 
 #include <string>
 #include <vector>
@@ -103,7 +104,7 @@ public:
   using ConstPointer = SmartPointer<const Self>;
 
   itkNewMacro(Self);
-  itkTypeMacro(MultiResolutionHillClimbingRegistration, Object);
+  itkOverrideGetNameOfClassMacro(MultiResolutionHillClimbingRegistration);
 
   static constexpr unsigned int ImageDimension = TFixedImage::ImageDimension;
   static_assert(TMovingImage::ImageDimension == ImageDimension, "fixed and moving images need the same dimension");

@@ -19,6 +19,7 @@
 #define itkNormalizedTsallisMutualInformationImageToImageMetricv4_h
 
 #include "itkTsallisJointHistogramImageToImageMetricv4.h"
+#include "itkTsallisRegistrationMacro.h"
 
 namespace itk
 {
@@ -66,7 +67,7 @@ public:
   using ConstPointer = SmartPointer<const Self>;
 
   itkNewMacro(Self);
-  itkTypeMacro(NormalizedTsallisMutualInformationImageToImageMetricv4, TsallisJointHistogramImageToImageMetricv4);
+  itkOverrideGetNameOfClassMacro(NormalizedTsallisMutualInformationImageToImageMetricv4);
 
   using MutualInformationDefinitionEnum = typename Superclass::MutualInformationDefinitionEnum;
   using NormalizationEnum = TsallisMetricv4Enums::Normalization;

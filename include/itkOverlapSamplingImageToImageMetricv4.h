@@ -20,6 +20,7 @@
 
 #include "itkImageToImageMetricv4.h"
 #include "itkMultiThreaderBase.h"
+#include "itkTsallisRegistrationMacro.h"
 
 #include <type_traits>
 #include <vector>
@@ -78,7 +79,7 @@ public:
   using Pointer = SmartPointer<Self>;
   using ConstPointer = SmartPointer<const Self>;
 
-  itkTypeMacro(OverlapSamplingImageToImageMetricv4, ImageToImageMetricv4);
+  itkOverrideGetNameOfClassMacro(OverlapSamplingImageToImageMetricv4);
 
   using MeasureType = typename Superclass::MeasureType;
   using DerivativeType = typename Superclass::DerivativeType;

@@ -19,6 +19,7 @@
 #define itkResampleToCubicVoxelsImageFilter_h
 
 #include "itkImageToImageFilter.h"
+#include "itkTsallisRegistrationMacro.h"
 
 namespace itk
 {
@@ -67,7 +68,7 @@ public:
   using ConstPointer = SmartPointer<const Self>;
 
   itkNewMacro(Self);
-  itkTypeMacro(ResampleToCubicVoxelsImageFilter, ImageToImageFilter);
+  itkOverrideGetNameOfClassMacro(ResampleToCubicVoxelsImageFilter);
 
   static constexpr unsigned int ImageDimension = TInputImage::ImageDimension;
 

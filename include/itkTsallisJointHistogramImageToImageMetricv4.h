@@ -22,6 +22,7 @@
 #include "itkTsallisEntropy.h"
 #include "itkTsallisInformationMeasures.h"
 #include "itkTsallisMetricv4Enums.h"
+#include "itkTsallisRegistrationMacro.h"
 
 #include <cstdint>
 #include <vector>
@@ -89,7 +90,7 @@ public:
   using Pointer = SmartPointer<Self>;
   using ConstPointer = SmartPointer<const Self>;
 
-  itkTypeMacro(TsallisJointHistogramImageToImageMetricv4, OverlapSamplingImageToImageMetricv4);
+  itkOverrideGetNameOfClassMacro(TsallisJointHistogramImageToImageMetricv4);
 
   using typename Superclass::DerivativeType;
   using typename Superclass::DerivativeValueType;

@@ -28,6 +28,7 @@
 #include "itkNormalizedTsallisMutualInformationImageToImageMetricv4.h"
 #include "itkRegistrationParameterScalesFromPhysicalShift.h"
 #include "itkTranslationTransform.h"
+#include "itkTsallisRegistrationMacro.h"
 
 #include <gtest/gtest.h>
 
@@ -55,7 +56,7 @@ public:
   using ConstPointer = itk::SmartPointer<const Self>;
 
   itkNewMacro(Self);
-  itkTypeMacro(AnalyticMetric, ObjectToObjectMetricBase);
+  itkOverrideGetNameOfClassMacro(AnalyticMetric);
 
   void
   SetBowl(const std::vector<double> & center, const std::vector<double> & curvature)

@@ -19,6 +19,7 @@
 #include "itkMultiResolutionHillClimbingRegistration.h"
 #include "itkOutputWindow.h"
 #include "itkResampleToCubicVoxelsImageFilter.h"
+#include "itkTsallisRegistrationMacro.h"
 
 #include <algorithm>
 #include <cctype>
@@ -474,7 +475,7 @@ public:
   using Superclass = itk::OutputWindow;
   using Pointer = itk::SmartPointer<Self>;
   itkNewMacro(Self);
-  itkTypeMacro(CollectingOutputWindow, OutputWindow);
+  itkOverrideGetNameOfClassMacro(CollectingOutputWindow);
 
   // OutputWindow's error, warning, generic-output and debug texts all come here.
   void
