@@ -107,7 +107,7 @@ protected:
   ~GaussianResolutionMatchingImageFilter() override = default;
 
   void
-  VerifyPreconditions() ITKv5_CONST override;
+  VerifyPreconditions() const override;
 
   void
   GenerateInputRequestedRegion() override;

@@ -68,7 +68,7 @@ GaussianResolutionMatchingImageFilter<TInputImage, TOutputImage>::ComputeSigmas(
 
 template <typename TInputImage, typename TOutputImage>
 void
-GaussianResolutionMatchingImageFilter<TInputImage, TOutputImage>::VerifyPreconditions() ITKv5_CONST
+GaussianResolutionMatchingImageFilter<TInputImage, TOutputImage>::VerifyPreconditions() const
 {
   Superclass::VerifyPreconditions();
   ComputeSigmas(m_SourceFWHM, m_TargetFWHM);

@@ -116,7 +116,7 @@ protected:
   ~ResampleToCubicVoxelsImageFilter() override = default;
 
   void
-  VerifyPreconditions() ITKv5_CONST override;
+  VerifyPreconditions() const override;
 
   void
   GenerateOutputInformation() override;

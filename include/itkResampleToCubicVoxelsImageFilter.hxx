@@ -79,7 +79,7 @@ ResampleToCubicVoxelsImageFilter<TInputImage, TOutputImage>::ComputeOutputSize(
 
 template <typename TInputImage, typename TOutputImage>
 void
-ResampleToCubicVoxelsImageFilter<TInputImage, TOutputImage>::VerifyPreconditions() ITKv5_CONST
+ResampleToCubicVoxelsImageFilter<TInputImage, TOutputImage>::VerifyPreconditions() const
 {
   Superclass::VerifyPreconditions();
   if (!(m_VoxelSize > 0.0) || !std::isfinite(m_VoxelSize))
