@@ -229,8 +229,17 @@ public:
   /** Why the optimisation stopped, as a code. */
   itkGetConstMacro(StopCondition, StopConditionType);
 
+  /** The type GetStopConditionDescription() returns, as the base class declares it: \c const in ITK 5 and not in
+   * ITK 6 (ITK commit 8a1498cd98, "Remove const from const std::string return types", first in 6.0a01), and an
+   * override must return exactly that type. */
+#if ITK_VERSION_MAJOR >= 6
+  using StopConditionDescriptionReturnType = StopConditionReturnStringType;
+#else
+  using StopConditionDescriptionReturnType = const StopConditionReturnStringType;
+#endif
+
   /** Why the optimisation stopped, in words. */
-  const StopConditionReturnStringType
+  StopConditionDescriptionReturnType
   GetStopConditionDescription() const override;
 
   /** Validate the settings (throws itk::ExceptionObject on bad ones), estimate the scales if a ScalesEstimator is

@@ -50,7 +50,7 @@ HillClimbingOptimizerv4Template<TInternalComputationValueType>::HillClimbingOpti
 
 
 template <typename TInternalComputationValueType>
-const typename HillClimbingOptimizerv4Template<TInternalComputationValueType>::StopConditionReturnStringType
+typename HillClimbingOptimizerv4Template<TInternalComputationValueType>::StopConditionDescriptionReturnType
 HillClimbingOptimizerv4Template<TInternalComputationValueType>::GetStopConditionDescription() const
 {
   return this->m_StopConditionDescription.str();
