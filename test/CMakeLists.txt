@@ -10,6 +10,13 @@
 if(COMMAND itk_module_test)
   itk_module_test()
   set(TsallisRegistration_TEST_LIBRARIES ${TsallisRegistration-Test_LIBRARIES})
+  # The image and transform I/O that the tool and the examples need are test dependencies here, so the tool and the
+  # examples are built with the tests that run them (against an installed ITK the top-level build adds them).
+  set(ITK_LIBRARIES ${TsallisRegistration-Test_LIBRARIES})
+  if(TsallisRegistration_BUILD_APPLICATIONS)
+    add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../apps ${CMAKE_CURRENT_BINARY_DIR}/../apps)
+  endif()
+  add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../examples ${CMAKE_CURRENT_BINARY_DIR}/../examples)
 else()
   set(TsallisRegistration_TEST_LIBRARIES TsallisRegistration ${ITK_LIBRARIES})
 endif()
