@@ -806,7 +806,7 @@ ReadImageInformation(const std::string & path)
     else
     {
       CheckFileBeforeReading(path);
-      io = itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::ImageIOFactory::ReadMode);
+      io = itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::IOFileModeEnum::ReadMode);
       if (!io)
       {
         throw InputError("cannot read image '" + path +
