@@ -7,6 +7,8 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 
 set(TsallisRegistration_LIBRARIES TsallisRegistration)
+# The module's version, also where ITK's own build adds test/ from its top directory (there PROJECT_VERSION is ITK's).
+set(TsallisRegistration_MODULE_VERSION ${PROJECT_VERSION} CACHE INTERNAL "The version of TsallisRegistration")
 
 # ccache speeds up rebuilds when it is installed; it is never required.
 find_program(TsallisRegistration_CCACHE ccache)

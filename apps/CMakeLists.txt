@@ -78,5 +78,5 @@ add_executable(tsallis
   tsallis/tsallisCaptureRangeCommand.cxx
   )
 target_link_libraries(tsallis PRIVATE TsallisTool TsallisFigures)
-target_compile_definitions(tsallis PRIVATE TSALLIS_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(tsallis PRIVATE TSALLIS_VERSION="${TsallisRegistration_MODULE_VERSION}")
 install(TARGETS tsallis RUNTIME DESTINATION bin)

@@ -137,7 +137,7 @@ if(TARGET tsallis)
 
   # The version is the project's, as the package and its CMake version file give it.
   add_test(NAME tsallis.cli.version COMMAND tsallis --version)
-  string(REPLACE "." "\\." _tr_version_regex "${PROJECT_VERSION}")
+  string(REPLACE "." "\\." _tr_version_regex "${TsallisRegistration_MODULE_VERSION}")
   set_tests_properties(tsallis.cli.version PROPERTIES LABELS tool
     PASS_REGULAR_EXPRESSION "^tsallis ${_tr_version_regex}\n$")
 
