@@ -187,9 +187,10 @@ if has_phase remote && [ ! -f "$WORK/stamps/remote" ]; then
   step remote-configure itk_configure -DModule_TsallisRegistration=ON -DModule_TsallisRegistration_GIT_TAG="$commit" \
     -DBUILD_TESTING=ON
   test "$(git -C "$ITK_SRC/Modules/Remote/TsallisRegistration" rev-parse HEAD)" = "$commit"
-  # Only the module's directory: BUILD_TESTING=ON also adds the tests of every other enabled module.
-  step remote-build $NICE cmake --build "$WORK/itk-build" -j "$JOBS" --target Modules/Remote/TsallisRegistration/all
-  run_tests remote-test "$WORK/itk-build/Modules/Remote/TsallisRegistration"
+  # Only the module's targets: BUILD_TESTING=ON also adds the tests of every other enabled module. ITK adds the
+  # module's test/ (and test/ adds the tool and the examples) from its top directory, so test/all has them all.
+  step remote-build $NICE cmake --build "$WORK/itk-build" -j "$JOBS" --target Modules/Remote/TsallisRegistration/test/all
+  run_tests remote-test "$WORK/itk-build/Modules/Remote/TsallisRegistration/test"
   touch "$WORK/stamps/remote"
 fi
 
