@@ -1,6 +1,25 @@
 #-- # Grading Level Criteria Report
-#-- EVALUATION DATE: 2026-12-16
+#-- EVALUATION DATE: 2026-12-18
 #-- EVALUATORS: [TsallisRegistration developers]
+#--
+#-- ## Compliance level 5 star (AKA ITK main modules, or remote modules that could become core modules)
+#--   - [ ] Widespread community dependance
+#--   - [ ] Above 90% code coverage
+#--   - [ ] CI dashboards and testing monitored rigorously
+#--   - [X] Key API features are exposed in wrapping interface
+#--   - [ ] All requirements of Levels 4,3,2,1
+#--
+#-- ## Compliance Level 4 star (Very high-quality code, perhaps small community dependance)
+#--   - [X] Meets all ITK code style standards
+#--   - [X] No external requirements beyond those needed by ITK proper
+#--   - [ ] Builds and passes tests on all supported platforms within 1 month of each core tagged release
+#--            - [ ] Windows Shared Library Build with Visual Studio
+#--            - [ ] Mac with clang compiller
+#--            - [X] Linux with gcc compiler
+#--   - [ ] Active developer community dedicated to maintaining code-base
+#--   - [ ] 75% code coverage demonstrated for testing suite
+#--   - [ ] Continuous integration testing performed
+#--   - [X] All requirements of Levels 3,2,1
 #--
 #-- ## Compliance Level 3 star (Quality beta code)
 #--   - [X] API | executable interface is considered mostly stable and feature complete
@@ -15,6 +34,9 @@
 #-- ## Compliance Level 1 star (Pre-alpha features under development and code of unknown quality)
 #--   - [X] Code compiles on at least 1 platform
 #--
+#-- ## Compliance Level 0 star ( Code/Feature of known poor-quality or deprecated status )
+#--   - [ ] Code reviewed and explicitly identified as not recommended for use
+#--
 #-- ### Justification
 #       Built and tested with GCC 12 on Debian 12 against ITK 5.2.1, inside ITK's build, through ITKModuleExternal
 #       and against an installed ITK (utilities/check-itk-configurations.sh); formatted with ITK's clang-format.
@@ -22,13 +44,14 @@
 #
 # Copy this file to ITK's Modules/Remote/ and configure ITK with -DModule_TsallisRegistration=ON. GIT_TAG pins
 # the module's commit; -DModule_TsallisRegistration_GIT_TAG=<commit> overrides it.
-itk_fetch_module(TsallisRegistration
+itk_fetch_module(
+  TsallisRegistration
   "Rigid multi-modal registration with Tsallis and Shannon mutual information: the metrics
 TsallisMutualInformationImageToImageMetricv4 and NormalizedTsallisMutualInformationImageToImageMetricv4 (q = 1 gives
 Shannon MI and Studholme's NMI), the HillClimbingOptimizerv4 and the pre-processing of
 Amaral-Silva, Murta-Jr, Azevedo-Marques, Wichert-Ana, Prasath, Studholme:
 'Validation of Tsallis Entropy In Inter-Modality Neuroimage Registration'."
   MODULE_COMPLIANCE_LEVEL 3
-  GIT_REPOSITORY ${git_protocol}://github.com/InsightSoftwareConsortium/ITKTsallisRegistration.git
+  GIT_REPOSITORY https://github.com/InsightSoftwareConsortium/ITKTsallisRegistration.git
   GIT_TAG 5de4715dbe06f4b0e9aefeb20a04c3df70323903
   )
