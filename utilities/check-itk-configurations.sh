@@ -29,6 +29,8 @@
 # WORK_DIR receives the ITK sources and build trees (several GB) and logs/: the configure, build and test logs,
 # times.txt (seconds per step) and summary.txt (test counts per configuration). Nothing in the repository is written.
 set -euo pipefail
+# The whole script is one block, read before it runs: editing the file during a run (hours) cannot change the run.
+{
 
 phases=itk,external,remote,install
 if [ "${1:-}" = "--phases" ]; then
@@ -208,3 +210,5 @@ if has_phase install && [ ! -f "$WORK/stamps/install" ]; then
 fi
 
 echo "$0: phases $phases done for $ITK_DESCRIPTION; summary in $LOGS/summary.txt, times in $LOGS/times.txt"
+exit
+}
