@@ -17,6 +17,11 @@ if(COMMAND itk_module_test)
     add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../apps ${CMAKE_CURRENT_BINARY_DIR}/../apps)
   endif()
   add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../examples ${CMAKE_CURRENT_BINARY_DIR}/../examples)
+  # The tool's tests link GoogleTest themselves. ITK's own GoogleTest defines GTest::gtest; with
+  # ITK_USE_SYSTEM_GOOGLETEST, ITKModuleExternal (5.4) loads none, and the system's is found here.
+  if(NOT TARGET GTest::gtest)
+    find_package(GTest REQUIRED)
+  endif()
 else()
   set(TsallisRegistration_TEST_LIBRARIES TsallisRegistration ${ITK_LIBRARIES})
 endif()
