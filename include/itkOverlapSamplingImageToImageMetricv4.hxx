@@ -843,7 +843,7 @@ itkOverlapSamplingClass::VisitSamplesGeneric(const SamplingGeometry & g, ThreadI
       }
       else
       {
-        this->m_VirtualImage->TransformPhysicalPointToIndex(virtualPoint, index);
+        index = this->m_VirtualImage->TransformPhysicalPointToIndex(virtualPoint);
       }
       offset = this->ComputeParameterOffsetFromVirtualIndex(index, numberOfLocalParameters);
     }

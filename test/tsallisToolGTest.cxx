@@ -681,9 +681,8 @@ BrainCentreInCommonRegion(const tsallis::PhantomLabelImageType * labels, const i
         }
         itk::Point<double, 3> p;
         labels->TransformIndexToPhysicalPoint(index, p);
-        itk::ContinuousIndex<double, 3> ci;
-        other->TransformPhysicalPointToContinuousIndex(toOther->TransformPoint(p), ci);
-        bool inside = true;
+        const auto ci = other->TransformPhysicalPointToContinuousIndex<double>(toOther->TransformPoint(p));
+        bool       inside = true;
         for (unsigned int d = 0; d < 3; ++d)
         {
           inside = inside && ci[d] >= -0.5 && ci[d] <= static_cast<double>(otherRegion.GetSize(d)) - 0.5;

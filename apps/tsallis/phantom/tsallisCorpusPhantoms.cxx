@@ -548,9 +548,8 @@ FuzzyModel(const std::string & directory, PhantomRandom & random)
       q[0] += (s & 1) ? 0.25 : -0.25;
       q[1] += (s & 2) ? 0.25 : -0.25;
       q[2] += (s & 4) ? 0.25 : -0.25;
-      PhantomImageType::IndexType j;
-      better->TransformPhysicalPointToIndex(q, j);
-      const float v = betterRegion.IsInside(j) ? better->GetPixel(j) : 0.0f;
+      const PhantomImageType::IndexType j = better->TransformPhysicalPointToIndex(q);
+      const float                       v = betterRegion.IsInside(j) ? better->GetPixel(j) : 0.0f;
       if (v > 0.0f)
       {
         m[v < greyWhite ? 4 : 5] += 0.125;
