@@ -11,8 +11,20 @@ if(COMMAND itk_module_test)
   itk_module_test()
   set(TsallisRegistration_TEST_LIBRARIES ${TsallisRegistration-Test_LIBRARIES})
   # The image and transform I/O that the tool and the examples need are test dependencies here, so the tool and the
-  # examples are built with the tests that run them (against an installed ITK the top-level build adds them).
-  set(ITK_LIBRARIES ${TsallisRegistration-Test_LIBRARIES})
+  # examples are built with the tests that run them (against an installed ITK the top-level build adds them). Like
+  # any ITK program they find ITK with those modules and include ITK_USE_FILE, which registers their I/O factories
+  # (without it no reader is found); inside ITK's own build through ITK's internal ITKConfig.cmake, as
+  # itk_module_examples() does.
+  if(ITK_SOURCE_DIR)
+    set(ITK_DIR ${ITK_BINARY_DIR}/CMakeTmp)
+  endif()
+  set(_tr_program_components ${ITK_MODULE_TsallisRegistration-Test_DEPENDS})
+  list(REMOVE_ITEM _tr_program_components TsallisRegistration)
+  find_package(ITK REQUIRED COMPONENTS ${_tr_program_components})
+  include(${ITK_USE_FILE})
+  if(ITK_SOURCE_DIR)
+    unset(ITK_DIR)
+  endif()
   if(TsallisRegistration_BUILD_APPLICATIONS)
     add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../apps ${CMAKE_CURRENT_BINARY_DIR}/../apps)
   endif()
