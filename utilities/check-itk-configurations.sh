@@ -8,7 +8,7 @@
 #   install:  the install tree of that ITK build used by examples/ through
 #             find_package(ITK COMPONENTS TsallisRegistration) (utilities/check-install.sh --itk).
 # In external and remote it runs the unit, tool, example and registration tests (ctest; not the long "validation"
-# studies).
+# studies, nor the Python test, which needs a wrapped ITK).
 #
 #   utilities/check-itk-configurations.sh [--phases LIST] ITK_SOURCE WORK_DIR [JOBS]
 #
@@ -67,13 +67,15 @@ step() {
   echo "$(date -u +%H:%M:%S) $name done in $((SECONDS - start)) s"
 }
 
-# run_tests NAME DIR: the module's tests in DIR (labels unit, tool, example, registration), counted in summary.txt.
+# run_tests NAME DIR: the module's tests in DIR, counted in summary.txt: all but the labels Python (needs a wrapped
+# ITK) and validation (the long studies). In the ITK-tree builds the unit tests come from ITK's GoogleTest driver,
+# which gives them no label; the labelled ones are tool, example and registration.
 run_tests() {
   local name=$1 dir=$2 rc=0
   local start=$SECONDS
   echo "$(date -u +%H:%M:%S) $name (log: $LOGS/$name.log)"
   (cd "$dir" && TSALLIS_REQUIRE_DATA=1 $NICE xvfb-run -a ctest -j "$JOBS" --output-on-failure \
-    -L '^(unit|tool|example|registration)$') >"$LOGS/$name.log" 2>&1 || rc=$?
+    -LE '^(Python|validation)$') >"$LOGS/$name.log" 2>&1 || rc=$?
   echo "$name $((SECONDS - start))" >>"$LOGS/times.txt"
   local line
   line=$(grep -E 'tests passed, [0-9]+ tests failed out of' "$LOGS/$name.log" | tail -n 1 || true)
