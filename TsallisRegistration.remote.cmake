@@ -38,9 +38,12 @@
 #--   - [ ] Code reviewed and explicitly identified as not recommended for use
 #--
 #-- ### Justification
-#       Built and tested with GCC 12 on Debian 12 against ITK 5.2.1, inside ITK's build, through ITKModuleExternal
-#       and against an installed ITK (utilities/check-itk-configurations.sh); formatted with ITK's clang-format.
-#       Windows and macOS have not been tried, hence level 3 and not 4.
+#       Built and tested with GCC 12 on Debian 12 against Debian's installed ITK 5.2.1 (the project's CI); built
+#       with ITK_LEGACY_REMOVE and ITK_FUTURE_LEGACY_REMOVE against ITK v5.4.7 through ITKModuleExternal, its
+#       registrations byte-identical to 5.2.1's; against ITK main (6.0 beta) every source file compiles
+#       (utilities/check-itk-configurations.sh; README, "ITK versions", says what ran to the end). Formatted with
+#       ITK's clang-format settings. Windows and macOS have not been tried and the module has no CI of its own on
+#       ITK's releases, hence level 3 and not 4.
 #
 # Copy this file to ITK's Modules/Remote/ and configure ITK with -DModule_TsallisRegistration=ON. GIT_TAG pins
 # the module's commit; -DModule_TsallisRegistration_GIT_TAG=<commit> overrides it.
