@@ -25,6 +25,7 @@
 #include "itkMultiResolutionHillClimbingRegistrationEnums.h"
 #include "itkTsallisJointHistogramImageToImageMetricv4.h"
 #include "itkObject.h"
+#include "itkTsallisRegistrationMacro.h"
 
 #include <string>
 #include <vector>
@@ -104,7 +105,7 @@ public:
   using ConstPointer = SmartPointer<const Self>;
 
   itkNewMacro(Self);
-  itkTypeMacro(MultiResolutionHillClimbingRegistration, Object);
+  itkOverrideGetNameOfClassMacro(MultiResolutionHillClimbingRegistration);
 
   static constexpr unsigned int ImageDimension = TFixedImage::ImageDimension;
   static_assert(TMovingImage::ImageDimension == ImageDimension, "fixed and moving images need the same dimension");
