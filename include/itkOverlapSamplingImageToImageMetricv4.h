@@ -209,7 +209,8 @@ protected:
 
   /** One row of the fast path, clipped: samples outside [begin, end) cannot lie in the overlap; samples in
    * [innerBegin, innerEnd) (when the caller asked for them) lie strictly inside the moving image (0 <= c < size - 1
-   * along every axis) and on the fixed grid, so they need neither the overlap test nor edge clamping. */
+   * along every axis) and on the fixed grid (or where the caller's own fixed values are, see VisitRows), so they
+   * need neither the overlap test nor edge clamping. */
   struct FastRow
   {
     static constexpr unsigned int D = Dimension;
@@ -219,6 +220,7 @@ protected:
     double                      fixedRowStart[D]{};
     double                      step[D]{};
     const FixedImagePixelType * fixedRow{ nullptr };
+    SizeValueType               row{ 0 }; // the row's number in the virtual region (0 .. numberOfRows - 1)
     IndexValueType              begin{ 0 };
     IndexValueType              end{ 0 };
     IndexValueType              innerBegin{ 0 };
@@ -294,11 +296,13 @@ protected:
                GradientSums & sums) const;
 
   /** Fast path only: calls visitor(row) for every row of a work unit that can hold a sample, clipped (FastRow). The
-   * interior range is computed when withInterior, the grids are aligned and the moving image has at least two
-   * voxels along every axis; otherwise it is empty (innerBegin = innerEnd = end). */
+   * interior range is computed when withInterior, the grids are aligned (or movingInteriorOnly: the caller has
+   * fixed values of its own for every virtual sample and limits the interior to where they are defined) and the
+   * moving image has at least two voxels along every axis; otherwise it is empty (innerBegin = innerEnd = end). */
   template <typename TRowVisitor>
   void
-  VisitRows(const SamplingGeometry & geometry, ThreadIdType workUnit, bool withInterior, TRowVisitor & visitor) const;
+  VisitRows(const SamplingGeometry & geometry, ThreadIdType workUnit, bool withInterior, TRowVisitor & visitor,
+            bool movingInteriorOnly = false) const;
 
   /** The derivative from the work units' GradientSums (added in work-unit order). */
   void
@@ -327,7 +331,8 @@ private:
 
   /** Clips a row; false when no sample of it can lie in the overlap. */
   bool
-  ClipRow(const SamplingGeometry & geometry, SizeValueType row, bool withInterior, FastRow & fastRow) const;
+  ClipRow(const SamplingGeometry & geometry, SizeValueType row, bool withInterior, bool movingInteriorOnly,
+          FastRow & fastRow) const;
 
   template <typename TVisitor>
   void

@@ -921,12 +921,14 @@ ClipToRange(double c, double step, double lo, double hi, double & low, double & 
 } // namespace TsallisMetricDetail
 
 itkOverlapSamplingTemplate bool
-itkOverlapSamplingClass::ClipRow(const SamplingGeometry & g, SizeValueType row, bool withInterior, FastRow & r) const
+itkOverlapSamplingClass::ClipRow(const SamplingGeometry & g, SizeValueType row, bool withInterior,
+                                 bool movingInteriorOnly, FastRow & r) const
 {
   constexpr unsigned int D = Dimension;
   const auto             nx = static_cast<IndexValueType>(g.regionSize[0]);
   double                 index[D];
   r.geometry = &g;
+  r.row = row;
   r.fixedRow = g.StartRow(row, index, r.rowStart, r.fixedRowStart);
   // The x range where every moving (and, when interpolated, fixed) continuous index lies in [-0.5, size - 0.5).
   double xLow = 0.0;
@@ -950,7 +952,7 @@ itkOverlapSamplingClass::ClipRow(const SamplingGeometry & g, SizeValueType row, 
   r.end = std::min<IndexValueType>(nx, static_cast<IndexValueType>(std::floor(xHigh)) + 2);
   r.innerBegin = r.end;
   r.innerEnd = r.end;
-  if (!withInterior || !g.fixedAligned || !g.movingAtLeastTwo)
+  if (!withInterior || !(g.fixedAligned || movingInteriorOnly) || !g.movingAtLeastTwo)
   {
     return true;
   }
@@ -999,14 +1001,14 @@ itkOverlapSamplingClass::ClipRow(const SamplingGeometry & g, SizeValueType row, 
 itkOverlapSamplingTemplate template <typename TRowVisitor>
 void
 itkOverlapSamplingClass::VisitRows(const SamplingGeometry & g, ThreadIdType workUnit, bool withInterior,
-                                   TRowVisitor & visitor) const
+                                   TRowVisitor & visitor, bool movingInteriorOnly) const
 {
   const SizeValueType rowBegin = g.numberOfRows * workUnit / g.numberOfWorkUnits;
   const SizeValueType rowEnd = g.numberOfRows * (workUnit + 1) / g.numberOfWorkUnits;
   FastRow             r;
   for (SizeValueType row = rowBegin; row < rowEnd; ++row)
   {
-    if (ClipRow(g, row, withInterior, r))
+    if (ClipRow(g, row, withInterior, movingInteriorOnly, r))
     {
       visitor(r);
     }

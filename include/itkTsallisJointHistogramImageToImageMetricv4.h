@@ -29,6 +29,11 @@
 
 namespace itk
 {
+namespace TsallisMetricDetail
+{
+struct NearestBinInteriorRow;
+}
+
 /** \class TsallisJointHistogramImageToImageMetricv4
  * \brief The joint-histogram layer of the Tsallis information metrics: builds \f$n(a,b)\f$ over the overlap,
  * its entropies of index q, and the derivative of a measure of it.
@@ -247,17 +252,39 @@ private:
   void
   ComputeDerivative(const SamplingGeometry & geometry, const BinMapping & bins, DerivativeType & derivative) const;
 
+  /** Where the fast path reads the fixed bin of a sample: interpolated anew (None), from the bins of the fixed
+   * voxels precomputed by Initialize() when the virtual grid is the fixed grid (FixedGrid), or from a table of the
+   * bins of the virtual samples when it is not (VirtualGrid; a shrunk pyramid level, for example). */
+  enum class FixedBinSource
+  {
+    None,
+    FixedGrid,
+    VirtualGrid
+  };
+
   /** The fast path's samples of one work unit with their fixed bins: rowBegin(n) before a row of n samples,
    * interior(row, fixedBinRow) may count the row's interior itself and returns where the per-sample loop starts in
    * it, sample(fixedBin, m) for every other sample. */
   template <typename TRowBegin, typename TInterior, typename TSample>
   void
-  VisitBinnedRows(const SamplingGeometry & geometry, ThreadIdType workUnit, const BinMapping & bins, bool useFixedBins,
-                  TRowBegin && rowBegin, TInterior && interior, TSample && sample) const;
+  VisitBinnedRows(const SamplingGeometry & geometry, ThreadIdType workUnit, const BinMapping & bins,
+                  FixedBinSource source, TRowBegin && rowBegin, TInterior && interior, TSample && sample) const;
 
-  /** Whether the fast path reads the fixed bins precomputed by Initialize() (the virtual grid is the fixed grid). */
-  bool
-  UsesFixedBins(const SamplingGeometry & geometry) const;
+  /** The fixed bins of this evaluation. The virtual-grid table is made the second time in a row that an evaluation
+   * samples the fixed image the same way (same fixed index map, virtual region and bins), so that a registration,
+   * which evaluates many transforms per level, builds it once per level, and a caller who changes the fixed
+   * transform at every evaluation never pays for it. Its bins are those the interpolation would give, bit for
+   * bit. */
+  FixedBinSource
+  ChooseFixedBins(const SamplingGeometry & geometry, const BinMapping & bins) const;
+
+  /** The fixed bins of a row (nullptr for FixedBinSource::None); the row's interior is narrowed to where the
+   * virtual-grid table has a bin. */
+  const std::uint16_t *
+  FixedBinRow(const SamplingGeometry & geometry, FixedBinSource source, FastRow & row) const;
+
+  /** A virtual sample outside the fixed image, in the virtual-grid table. */
+  static constexpr std::uint16_t NoFixedBin = 0xFFFF;
 
   /** Adds one sample's cubic B-spline window, in fixed point (ParzenUnit in all), to the histogram counts. */
   static void
@@ -270,18 +297,36 @@ private:
    * kernel). */
   void
   CountNearestBinFast(const SamplingGeometry & geometry, ThreadIdType workUnit, const BinMapping & bins,
-                      std::uint64_t * counts, SizeValueType & validPoints, bool simd, bool & usedSIMD) const;
+                      FixedBinSource source, std::uint64_t * counts, SizeValueType & validPoints, bool simd,
+                      bool & usedSIMD) const;
+
+  /** The parts of the AVX2 kernels' row description that do not change from row to row; returns whether the
+   * kernels can run (float moving pixels, the precomputed fixed bins read with unit stride, 32-bit offsets). */
+  bool
+  PrepareInteriorKernel(const SamplingGeometry & geometry, const BinMapping & bins, FixedBinSource source,
+                        TsallisMetricDetail::NearestBinInteriorRow & kernel) const;
+
+  /** The ParzenWindow fast path over one work unit (rows clipped, interior rows added by the scalar or AVX2
+   * kernel, bit-identical). */
+  void
+  AddParzenWindowFast(const SamplingGeometry & geometry, ThreadIdType workUnit, const BinMapping & bins,
+                      FixedBinSource source, std::uint64_t * counts, SizeValueType & validPoints, bool simd,
+                      bool & usedSIMD) const;
 
   double                  m_EntropicIndex{ 1.0 };
   SizeValueType           m_NumberOfHistogramBins{ 64 };
   HistogramEstimationEnum m_HistogramEstimation{ HistogramEstimationEnum::NearestBin };
   bool                    m_UseSIMD{ true };
 
-  std::vector<std::uint16_t>         m_FixedBins; // fixed bin of every fixed voxel (NearestBin fast path)
-  SizeValueType                      m_FixedBinsNumberOfBins{ 0 };
-  mutable TsallisInformationMeasures m_Measures;
-  mutable bool                       m_ParzenHistogram{ false };
-  mutable bool                       m_UsedSIMD{ false };
+  std::vector<std::uint16_t>          m_FixedBins; // fixed bin of every fixed voxel (NearestBin fast path)
+  SizeValueType                       m_FixedBinsNumberOfBins{ 0 };
+  mutable std::vector<std::uint16_t>  m_VirtualFixedBins;     // fixed bin of every virtual sample, or NoFixedBin
+  mutable std::vector<IndexValueType> m_VirtualFixedRange;    // per row: first and one past the last sample with a bin
+  mutable std::vector<double>         m_VirtualFixedBinsKey;  // the sampling the table was made for
+  mutable std::vector<double>         m_LastFixedSamplingKey; // the previous evaluation's
+  mutable TsallisInformationMeasures  m_Measures;
+  mutable bool                        m_ParzenHistogram{ false };
+  mutable bool                        m_UsedSIMD{ false };
 };
 } // end namespace itk
 

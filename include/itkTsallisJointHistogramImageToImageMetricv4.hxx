@@ -158,8 +158,12 @@ itkTsallisMetricTemplate void
 itkTsallisMetricClass::Initialize()
 {
   Superclass::Initialize();
-  // The fixed bin of every fixed voxel, used by the nearest-bin fast path when the virtual grid is the fixed grid.
+  // The fixed bin of every fixed voxel, used by the fast path when the virtual grid is the fixed grid.
   m_FixedBins.clear();
+  m_VirtualFixedBins.clear();
+  m_VirtualFixedRange.clear();
+  m_VirtualFixedBinsKey.clear();
+  m_LastFixedSamplingKey.clear();
   if (m_NumberOfHistogramBins <= 65536)
   {
     const SizeValueType         n = this->m_FixedImage->GetBufferedRegion().GetNumberOfPixels();
@@ -180,7 +184,7 @@ itkTsallisMetricClass::Initialize()
 itkTsallisMetricTemplate template <typename TRowBegin, typename TInterior, typename TSample>
 void
 itkTsallisMetricClass::VisitBinnedRows(const SamplingGeometry & g, ThreadIdType workUnit, const BinMapping & map,
-                                       bool useFixedBins, TRowBegin && rowBegin, TInterior && interior,
+                                       FixedBinSource source, TRowBegin && rowBegin, TInterior && interior,
                                        TSample && sample) const
 {
   // Any sample: exact overlap test, edge clamping, fixed bin read or fixed value interpolated.
@@ -191,9 +195,17 @@ itkTsallisMetricClass::VisitBinnedRows(const SamplingGeometry & g, ThreadIdType 
     {
       return;
     }
-    if (useFixedBins)
+    if (source == FixedBinSource::FixedGrid)
     {
-      sample(fixedBinRow[x * g.fixedStride[0]], g.Lerp(frac, offset));
+      sample(fixedBinRow[x], g.Lerp(frac, offset));
+      return;
+    }
+    if (source == FixedBinSource::VirtualGrid)
+    {
+      if (fixedBinRow[x] != NoFixedBin)
+      {
+        sample(fixedBinRow[x], g.Lerp(frac, offset));
+      }
       return;
     }
     double fixedValue;
@@ -202,9 +214,9 @@ itkTsallisMetricClass::VisitBinnedRows(const SamplingGeometry & g, ThreadIdType 
       sample(map.FixedBin(fixedValue), g.Lerp(frac, offset));
     }
   };
-  auto visitRow = [&](const FastRow & r) {
+  auto visitRow = [&](FastRow & r) {
     rowBegin(static_cast<SizeValueType>(r.end - r.begin));
-    const std::uint16_t * fixedBinRow = useFixedBins ? m_FixedBins.data() + (r.fixedRow - g.fixedBuffer) : nullptr;
+    const std::uint16_t * fixedBinRow = this->FixedBinRow(g, source, r);
     for (IndexValueType head = r.begin; head < r.innerBegin; ++head)
     {
       exactSample(r, fixedBinRow, head);
@@ -215,26 +227,132 @@ itkTsallisMetricClass::VisitBinnedRows(const SamplingGeometry & g, ThreadIdType 
       double          frac[Superclass::Dimension];
       OffsetValueType offset;
       r.InteriorSample(x, frac, offset);
-      sample(fixedBinRow[x * g.fixedStride[0]], g.Lerp(frac, offset));
+      sample(fixedBinRow[x], g.Lerp(frac, offset));
     }
     for (IndexValueType tail = r.innerEnd; tail < r.end; ++tail)
     {
       exactSample(r, fixedBinRow, tail);
     }
   };
-  this->VisitRows(g, workUnit, useFixedBins, visitRow);
+  this->VisitRows(g, workUnit, source != FixedBinSource::None, visitRow, source == FixedBinSource::VirtualGrid);
 }
 
-itkTsallisMetricTemplate bool
-itkTsallisMetricClass::UsesFixedBins(const SamplingGeometry & g) const
+itkTsallisMetricTemplate const std::uint16_t *
+itkTsallisMetricClass::FixedBinRow(const SamplingGeometry & g, FixedBinSource source, FastRow & r) const
 {
-  return g.fixedAligned && !m_FixedBins.empty() && m_FixedBinsNumberOfBins == m_NumberOfHistogramBins;
+  switch (source)
+  {
+    case FixedBinSource::FixedGrid:
+      return m_FixedBins.data() + (r.fixedRow - g.fixedBuffer); // the fixed buffer's x stride is 1
+    case FixedBinSource::VirtualGrid: {
+      // The interior (of the moving image only, from ClipRow) narrowed to the samples with a fixed bin.
+      r.innerBegin = std::max(r.innerBegin, m_VirtualFixedRange[2 * r.row]);
+      r.innerEnd = std::min(r.innerEnd, m_VirtualFixedRange[2 * r.row + 1]);
+      if (r.innerBegin >= r.innerEnd)
+      {
+        r.innerBegin = r.end;
+        r.innerEnd = r.end;
+      }
+      return m_VirtualFixedBins.data() + r.row * g.regionSize[0];
+    }
+    default:
+      return nullptr;
+  }
+}
+
+itkTsallisMetricTemplate auto
+itkTsallisMetricClass::ChooseFixedBins(const SamplingGeometry & g, const BinMapping & map) const -> FixedBinSource
+{
+  constexpr unsigned int D = Superclass::Dimension;
+  if (!g.fast)
+  {
+    return FixedBinSource::None;
+  }
+  if (g.fixedAligned)
+  {
+    return !m_FixedBins.empty() && m_FixedBinsNumberOfBins == m_NumberOfHistogramBins ? FixedBinSource::FixedGrid
+                                                                                      : FixedBinSource::None;
+  }
+  // A table of at most as many samples as the fixed image has voxels (or 2^24), whose bins leave NoFixedBin free.
+  const SizeValueType samples = g.numberOfRows * g.regionSize[0];
+  const SizeValueType limit =
+    std::max<SizeValueType>(this->m_FixedImage->GetBufferedRegion().GetNumberOfPixels(), SizeValueType{ 1 } << 24);
+  if (m_NumberOfHistogramBins >= NoFixedBin || samples > limit || g.regionSize[0] >= (SizeValueType{ 1 } << 31))
+  {
+    return FixedBinSource::None;
+  }
+  std::vector<double> key;
+  key.reserve(D * D + 3 * D + 4);
+  for (unsigned int k = 0; k < D; ++k)
+  {
+    for (unsigned int j = 0; j < D; ++j)
+    {
+      key.push_back(g.KF[k][j]);
+    }
+    key.push_back(g.kf0[k]);
+    key.push_back(static_cast<double>(g.regionStart[k]));
+    key.push_back(static_cast<double>(g.regionSize[k]));
+  }
+  key.push_back(static_cast<double>(reinterpret_cast<std::uintptr_t>(g.fixedBuffer)));
+  key.push_back(static_cast<double>(map.fixedBins));
+  key.push_back(map.fixedMinimum);
+  key.push_back(map.fixedScale);
+  if (!m_VirtualFixedBins.empty() && key == m_VirtualFixedBinsKey)
+  {
+    return FixedBinSource::VirtualGrid;
+  }
+  if (key != m_LastFixedSamplingKey)
+  {
+    m_LastFixedSamplingKey = std::move(key);
+    return FixedBinSource::None;
+  }
+
+  // The second evaluation in a row with this sampling: tabulate, row by row in parallel, with the interpolation
+  // that SamplingGeometry::FixedValue does for each sample.
+  const auto nx = static_cast<IndexValueType>(g.regionSize[0]);
+  m_VirtualFixedBins.assign(samples, NoFixedBin);
+  m_VirtualFixedRange.assign(2 * g.numberOfRows, 0);
+  this->ParallelizeWorkUnits(g, [&](ThreadIdType w) {
+    const SizeValueType rowBegin = g.numberOfRows * w / g.numberOfWorkUnits;
+    const SizeValueType rowEnd = g.numberOfRows * (w + 1) / g.numberOfWorkUnits;
+    for (SizeValueType row = rowBegin; row < rowEnd; ++row)
+    {
+      double                      index[D];
+      double                      movingRowStart[D];
+      double                      fixedRowStart[D];
+      const FixedImagePixelType * fixedRow = g.StartRow(row, index, movingRowStart, fixedRowStart);
+      std::uint16_t *             bins = m_VirtualFixedBins.data() + row * g.regionSize[0];
+      IndexValueType              first = nx;
+      IndexValueType              last = 0;
+      SizeValueType               defined = 0;
+      for (IndexValueType x = 0; x < nx; ++x)
+      {
+        double value;
+        if (g.FixedValue(fixedRow, fixedRowStart, static_cast<double>(x), value))
+        {
+          bins[x] = static_cast<std::uint16_t>(map.FixedBin(value));
+          first = std::min(first, x);
+          last = x + 1;
+          ++defined;
+        }
+      }
+      // The interior may only hold samples with a bin: a row whose samples with a bin have a gap (never for a box
+      // and a line, but rounding decides) gets no interior, and its samples take the exact test.
+      if (defined > 0 && static_cast<SizeValueType>(last - first) == defined)
+      {
+        m_VirtualFixedRange[2 * row] = first;
+        m_VirtualFixedRange[2 * row + 1] = last;
+      }
+    }
+  });
+  m_VirtualFixedBinsKey = m_LastFixedSamplingKey;
+  return FixedBinSource::VirtualGrid;
 }
 
 itkTsallisMetricTemplate void
 itkTsallisMetricClass::CountNearestBinFast(const SamplingGeometry & g, ThreadIdType workUnit, const BinMapping & map,
-                                           std::uint64_t * counts, SizeValueType & validPoints, bool simd,
-                                           bool & usedSIMD) const
+                                           FixedBinSource source, std::uint64_t * counts, SizeValueType & validPoints,
+                                           bool simd, bool & usedSIMD) const
 {
   // The paper's estimate on the fast path: trilinear value, one bin pair per sample. 32-bit counts keep the
   // histogram in the first-level cache; they are added to the 64-bit totals before they could overflow.
@@ -250,24 +368,10 @@ itkTsallisMetricClass::CountNearestBinFast(const SamplingGeometry & g, ThreadIdT
     }
     sinceFlush = 0;
   };
-  // Interior samples read the fixed bins precomputed by Initialize() when the virtual grid is the fixed grid.
-  const bool useFixedBins = this->UsesFixedBins(g);
-
+  // Interior samples read precomputed fixed bins (ChooseFixedBins).
   TsallisMetricDetail::NearestBinInteriorRow kernel;
-  if constexpr (std::is_same<MovingImagePixelType, float>::value)
-  {
-    kernel.moving = g.movingBuffer;
-  }
-  kernel.corner = g.corner;
-  kernel.movingStride = g.movingStride;
-  kernel.movingMinimum = map.movingMinimum;
-  kernel.movingScale = map.movingScale;
-  kernel.bins = static_cast<std::int32_t>(bins);
-  kernel.lastBin = static_cast<std::int32_t>(map.lastBin);
+  simd = simd && this->PrepareInteriorKernel(g, map, source, kernel);
   kernel.counts = local.data();
-  simd = simd && kernel.moving != nullptr && useFixedBins && g.fixedStride[0] == 1 &&
-         this->m_MovingImage->GetBufferedRegion().GetNumberOfPixels() < (SizeValueType{ 1 } << 31) &&
-         g.regionSize[0] < (SizeValueType{ 1 } << 31);
 
   auto rowBegin = [&](SizeValueType samples) {
     if (sinceFlush + samples >= std::numeric_limits<std::uint32_t>::max())
@@ -294,8 +398,60 @@ itkTsallisMetricClass::CountNearestBinFast(const SamplingGeometry & g, ThreadIdT
     ++local[a * bins + map.MovingBin(m)];
     ++valid;
   };
-  this->VisitBinnedRows(g, workUnit, map, useFixedBins, rowBegin, interior, count);
+  this->VisitBinnedRows(g, workUnit, map, source, rowBegin, interior, count);
   flush();
+  validPoints += valid;
+}
+
+itkTsallisMetricTemplate bool
+itkTsallisMetricClass::PrepareInteriorKernel(const SamplingGeometry & g, const BinMapping & map, FixedBinSource source,
+                                             TsallisMetricDetail::NearestBinInteriorRow & kernel) const
+{
+  if constexpr (std::is_same<MovingImagePixelType, float>::value)
+  {
+    kernel.moving = g.movingBuffer;
+  }
+  kernel.corner = g.corner;
+  kernel.movingStride = g.movingStride;
+  kernel.movingMinimum = map.movingMinimum;
+  kernel.movingScale = map.movingScale;
+  kernel.bins = static_cast<std::int32_t>(m_NumberOfHistogramBins);
+  kernel.lastBin = static_cast<std::int32_t>(map.lastBin);
+  kernel.movingBins = static_cast<std::int32_t>(map.movingBins);
+  return kernel.moving != nullptr && source != FixedBinSource::None && g.fixedStride[0] == 1 &&
+         this->m_MovingImage->GetBufferedRegion().GetNumberOfPixels() < (SizeValueType{ 1 } << 31) &&
+         g.regionSize[0] < (SizeValueType{ 1 } << 31) && map.fixedBins * map.movingBins < (SizeValueType{ 1 } << 31);
+}
+
+itkTsallisMetricTemplate void
+itkTsallisMetricClass::AddParzenWindowFast(const SamplingGeometry & g, ThreadIdType workUnit, const BinMapping & map,
+                                           FixedBinSource source, std::uint64_t * counts, SizeValueType & validPoints,
+                                           bool simd, bool & usedSIMD) const
+{
+  TsallisMetricDetail::NearestBinInteriorRow kernel;
+  simd = simd && this->PrepareInteriorKernel(g, map, source, kernel);
+  kernel.parzenCounts = counts;
+  SizeValueType valid = 0;
+  auto          interior = [&](const FastRow & r, const std::uint16_t * fixedBinRow) {
+    if (!simd)
+    {
+      return r.innerBegin;
+    }
+    kernel.rowStart = r.rowStart;
+    kernel.step = r.step;
+    kernel.fixedBins = fixedBinRow;
+    const IndexValueType x =
+      TsallisMetricDetail::AddParzenWindowInteriorAVX2(Superclass::Dimension, kernel, r.innerBegin, r.innerEnd);
+    valid += static_cast<SizeValueType>(x - r.innerBegin);
+    usedSIMD = usedSIMD || x > r.innerBegin;
+    return x;
+  };
+  auto add = [&](SizeValueType a, double m) {
+    AddParzenWindow(map, a, m, counts);
+    ++valid;
+  };
+  this->VisitBinnedRows(
+    g, workUnit, map, source, [](SizeValueType) {}, interior, add);
   validPoints += valid;
 }
 
@@ -331,32 +487,20 @@ itkTsallisMetricClass::BuildJointHistogram(const SamplingGeometry & g, const Bin
   }
   const SizeValueType        cells = map.fixedBins * map.movingBins;
   std::vector<HistogramSums> units(g.numberOfWorkUnits);
-  const bool                 simd = m_UseSIMD && !map.parzen && g.fast && IsSIMDAvailable();
+  const bool                 simd = m_UseSIMD && g.fast && IsSIMDAvailable();
+  const FixedBinSource       source = this->ChooseFixedBins(g, map);
   m_UsedSIMD = false;
   this->ParallelizeWorkUnits(g, [&](ThreadIdType w) {
     HistogramSums & unit = units[w];
     unit.counts.assign(cells, 0);
     if (g.fast && !map.parzen)
     {
-      CountNearestBinFast(g, w, map, unit.counts.data(), unit.sums.validPoints, simd, unit.usedSIMD);
+      CountNearestBinFast(g, w, map, source, unit.counts.data(), unit.sums.validPoints, simd, unit.usedSIMD);
       return;
     }
     if (g.fast)
     {
-      SizeValueType valid = 0;
-      auto          add = [&](SizeValueType a, double m) {
-        AddParzenWindow(map, a, m, unit.counts.data());
-        ++valid;
-      };
-      this->VisitBinnedRows(
-        g,
-        w,
-        map,
-        this->UsesFixedBins(g),
-        [](SizeValueType) {},
-        [](const FastRow & r, const std::uint16_t *) { return r.innerBegin; },
-        add);
-      unit.sums.validPoints += valid;
+      AddParzenWindowFast(g, w, map, source, unit.counts.data(), unit.sums.validPoints, simd, unit.usedSIMD);
       return;
     }
     auto visitor = [&](double f, double m) {

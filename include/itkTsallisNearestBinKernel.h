@@ -52,6 +52,10 @@ struct NearestBinInteriorRow
   std::int32_t            bins{ 0 };
   std::int32_t            lastBin{ 0 };
   std::uint32_t *         counts{ nullptr };
+  // Parzen-window kernel only (AddParzenWindowInteriorAVX2): the moving bins of a histogram row, padding included
+  // (bins + 4), and the histogram of fixed-point weights, counts[a * movingBins + b] in units of 2^-32.
+  std::int32_t    movingBins{ 0 };
+  std::uint64_t * parzenCounts{ nullptr };
 };
 
 /** True when the processor has AVX2 (this build's x86-64 kernel can run). */
@@ -63,6 +67,17 @@ NearestBinKernelAVX2Supported();
  * is 2 or 3; every offset must fit in 32 bits. Counts nothing when AVX2 is not supported. */
 TsallisRegistration_EXPORT IndexValueType
 CountNearestBinInteriorAVX2(unsigned int dimension, const NearestBinInteriorRow & row, IndexValueType begin,
+                            IndexValueType end);
+
+/** The Parzen-window estimate of the same interior samples: for the moving value \f$m\f$ (computed as above) the
+ * continuous bin \f$c = (m - m_{min})\, \mathrm{scale} - 1/2\f$, clamped to [-1/2, lastBin + 1/2], has the cubic
+ * B-spline weights \f$w_0 .. w_3\f$ of the bins \f$\lfloor c \rfloor - 1 .. \lfloor c \rfloor + 2\f$ (padded index
+ * \f$\lfloor c \rfloor + 1\f$ first); each weight is added in fixed point, \f$q_k = \lfloor 2^{32} w_k \rfloor\f$ for
+ * k = 0, 1, 3 and \f$q_2 = 2^{32} - q_0 - q_1 - q_3\f$, to parzenCounts[a * movingBins + first + k]. Every operation
+ * is the scalar one's (TsallisJointHistogramImageToImageMetricv4::AddParzenWindow), in the same order, so the
+ * histogram is the scalar kernel's bit for bit. Same contract as CountNearestBinInteriorAVX2 otherwise. */
+TsallisRegistration_EXPORT IndexValueType
+AddParzenWindowInteriorAVX2(unsigned int dimension, const NearestBinInteriorRow & row, IndexValueType begin,
                             IndexValueType end);
 } // namespace TsallisMetricDetail
 } // end namespace itk

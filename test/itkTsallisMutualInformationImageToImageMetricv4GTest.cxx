@@ -615,11 +615,14 @@ TEST(TsallisMetric, ValueIsIdenticalForAnyNumberOfWorkUnits)
   }
 }
 
-// The AVX2 nearest-bin kernel and the scalar kernel count the same histogram, cell for cell, for rotations,
-// shears and shifts that leave part of each row outside the moving image (rows of every length modulo 4), in 3D and
-// 2D, whether the kernel is switched off by the metric option or by the environment.
+// The AVX2 kernels and the scalar kernels build the same histogram, cell for cell, with nearest bins and with
+// Parzen windows, for rotations, shears and shifts that leave part of each row outside the moving image (rows of
+// every length modulo 4), in 3D and 2D, whether the kernel is switched off by the metric option or by the
+// environment.
 TEST(TsallisMetric, VectorAndScalarKernelsCountTheSameHistogram)
 {
+  using Estimation = itk::TsallisMetricv4Enums::HistogramEstimation;
+  const Estimation estimations[] = { Estimation::NearestBin, Estimation::ParzenWindow };
   if (!NMIMetric3D::IsSIMDAvailable())
   {
     GTEST_SKIP() << "this processor has no AVX2 (or TSALLIS_REGISTRATION_SIMD=0): only the scalar kernel runs";
@@ -636,31 +639,37 @@ TEST(TsallisMetric, VectorAndScalarKernelsCountTheSameHistogram)
     auto euler = MakeEuler(fixed, pose[0], pose[1], pose[2], pose[3], pose[4], pose[5]);
     for (double q : { 1.0, 1.3 })
     {
-      auto vector = MakeMetric<NMIMetric3D>(fixed, moving, euler, q, 24);
-      auto scalar = MakeMetric<NMIMetric3D>(fixed, moving, euler, q, 24);
-      scalar->UseSIMDOff();
-      const double v = vector->GetValue();
-      EXPECT_EQ(v, scalar->GetValue());
-      EXPECT_TRUE(vector->GetUsedSIMD());
-      EXPECT_FALSE(scalar->GetUsedSIMD());
-      EXPECT_EQ(vector->GetJointHistogram(), scalar->GetJointHistogram());
-      EXPECT_EQ(vector->GetNumberOfValidPoints(), scalar->GetNumberOfValidPoints());
-      // And both agree with the general path (a full mask sends the evaluation there), which maps every point
-      // through the transform: up to the few samples that rounding puts on the other side of a bin edge.
-      auto general = MakeMetric<NMIMetric3D>(fixed, moving, euler, q, 24);
-      general->SetFixedImageMask(FullMask(fixed));
-      general->Initialize();
-      general->GetValue();
-      EXPECT_FALSE(general->GetUsedFastPath());
-      double difference = 0.0;
-      for (std::size_t i = 0; i < general->GetJointHistogram().size(); ++i)
+      for (const Estimation estimation : estimations)
       {
-        difference += std::abs(vector->GetJointHistogram()[i] - general->GetJointHistogram()[i]);
+        auto vector = MakeMetric<NMIMetric3D>(fixed, moving, euler, q, 24);
+        auto scalar = MakeMetric<NMIMetric3D>(fixed, moving, euler, q, 24);
+        vector->SetHistogramEstimation(estimation);
+        scalar->SetHistogramEstimation(estimation);
+        scalar->UseSIMDOff();
+        const double v = vector->GetValue();
+        EXPECT_EQ(v, scalar->GetValue());
+        EXPECT_TRUE(vector->GetUsedSIMD());
+        EXPECT_FALSE(scalar->GetUsedSIMD());
+        EXPECT_EQ(vector->GetJointHistogram(), scalar->GetJointHistogram());
+        EXPECT_EQ(vector->GetNumberOfValidPoints(), scalar->GetNumberOfValidPoints());
+        // And both agree with the general path (a full mask sends the evaluation there), which maps every point
+        // through the transform: up to the few samples that rounding puts on the other side of a bin edge.
+        auto general = MakeMetric<NMIMetric3D>(fixed, moving, euler, q, 24);
+        general->SetHistogramEstimation(estimation);
+        general->SetFixedImageMask(FullMask(fixed));
+        general->Initialize();
+        general->GetValue();
+        EXPECT_FALSE(general->GetUsedFastPath());
+        double difference = 0.0;
+        for (std::size_t i = 0; i < general->GetJointHistogram().size(); ++i)
+        {
+          difference += std::abs(vector->GetJointHistogram()[i] - general->GetJointHistogram()[i]);
+        }
+        const auto n = static_cast<double>(general->GetNumberOfValidPoints());
+        EXPECT_GT(n, 1000.0);
+        EXPECT_LE(difference, 1e-3 * n);
+        EXPECT_LE(std::abs(static_cast<double>(vector->GetNumberOfValidPoints()) - n), 1e-3 * n);
       }
-      const auto n = static_cast<double>(general->GetNumberOfValidPoints());
-      EXPECT_GT(n, 1000.0);
-      EXPECT_LE(difference, 1e-3 * n);
-      EXPECT_LE(std::abs(static_cast<double>(vector->GetNumberOfValidPoints()) - n), 1e-3 * n);
     }
   }
 
@@ -676,21 +685,25 @@ TEST(TsallisMetric, VectorAndScalarKernelsCountTheSameHistogram)
     t[0] = 2.25;
     t[1] = -1.5;
     euler2->SetTranslation(t);
-    std::vector<double> histograms[2];
-    for (int simd = 0; simd < 2; ++simd)
+    for (const Estimation estimation : estimations)
     {
-      auto metric = Metric2D::New();
-      metric->SetFixedImage(fixed2);
-      metric->SetMovingImage(moving2);
-      metric->SetMovingTransform(euler2);
-      metric->SetNumberOfHistogramBins(16);
-      metric->SetUseSIMD(simd == 1);
-      metric->Initialize();
-      metric->GetValue();
-      EXPECT_EQ(metric->GetUsedSIMD(), simd == 1);
-      histograms[simd] = metric->GetJointHistogram();
+      std::vector<double> histograms[2];
+      for (int simd = 0; simd < 2; ++simd)
+      {
+        auto metric = Metric2D::New();
+        metric->SetFixedImage(fixed2);
+        metric->SetMovingImage(moving2);
+        metric->SetMovingTransform(euler2);
+        metric->SetNumberOfHistogramBins(16);
+        metric->SetHistogramEstimation(estimation);
+        metric->SetUseSIMD(simd == 1);
+        metric->Initialize();
+        metric->GetValue();
+        EXPECT_EQ(metric->GetUsedSIMD(), simd == 1);
+        histograms[simd] = metric->GetJointHistogram();
+      }
+      EXPECT_EQ(histograms[0], histograms[1]) << "width " << width;
     }
-    EXPECT_EQ(histograms[0], histograms[1]) << "width " << width;
   }
 
   // The environment switch selects the scalar kernel for every metric.
@@ -703,6 +716,99 @@ TEST(TsallisMetric, VectorAndScalarKernelsCountTheSameHistogram)
   EXPECT_FALSE(metric->GetUsedSIMD());
   unsetenv("TSALLIS_REGISTRATION_SIMD");
   EXPECT_TRUE(NMIMetric3D::IsSIMDAvailable());
+}
+
+// On a shrunk virtual domain (a coarse pyramid level: the virtual grid is not the fixed grid) the second
+// evaluation with the same fixed sampling tabulates the fixed bins of the virtual samples; every later evaluation
+// reads them, and the vector kernels run. Values and histograms are those of the interpolated fixed values, bit for
+// bit, with both estimations, for poses that leave samples outside the moving image, and for 1 and 2 work units;
+// changing the fixed transform gives new fixed bins, never the table of the old one.
+TEST(TsallisMetric, ShrunkVirtualDomainTabulatesTheFixedBinsWithoutChangingTheValue)
+{
+  using Estimation = itk::TsallisMetricv4Enums::HistogramEstimation;
+  auto fixed = SmoothImage3D(33, 23);
+  auto moving = SmoothImage3D(30, 24, 1.1);
+  auto shrink = itk::ShrinkImageFilter<Image3D, Image3D>::New();
+  shrink->SetInput(fixed);
+  shrink->SetShrinkFactors(2);
+  shrink->Update();
+  const double poses[][6] = { { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 },
+                              { 0.05, -0.03, 0.2, 1.3, -0.7, 0.4 },
+                              { 0.3, 0.2, -0.6, 4.1, 2.2, -3.3 },
+                              { -0.4, 0.7, 0.1, -6.0, 5.0, 2.0 } };
+  auto         makeMetric = [&](Estimation estimation, itk::Transform<double, 3, 3> * transform) {
+    auto metric = NMIMetric3D::New();
+    metric->SetFixedImage(fixed);
+    metric->SetMovingImage(moving);
+    metric->SetVirtualDomainFromImage(shrink->GetOutput());
+    metric->SetMovingTransform(transform);
+    metric->SetNumberOfHistogramBins(24);
+    metric->SetHistogramEstimation(estimation);
+    metric->Initialize();
+    return metric;
+  };
+  for (const Estimation estimation : { Estimation::NearestBin, Estimation::ParzenWindow })
+  {
+    for (unsigned int units : { 1u, 2u })
+    {
+      auto reused = MakeEuler(fixed, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+      auto metric = makeMetric(estimation, reused);
+      metric->SetMaximumNumberOfWorkUnits(units);
+      for (int pass = 0; pass < 2; ++pass)
+      {
+        for (const auto & pose : poses)
+        {
+          reused->SetParameters(
+            MakeEuler(fixed, pose[0], pose[1], pose[2], pose[3], pose[4], pose[5])->GetParameters());
+          const double value = metric->GetValue();
+          EXPECT_TRUE(metric->GetUsedFastPath());
+          // The first evaluation interpolates; from the second on the table is read (and the vector kernel runs).
+          const bool first = pass == 0 && &pose == &poses[0];
+          if (NMIMetric3D::IsSIMDAvailable())
+          {
+            EXPECT_EQ(metric->GetUsedSIMD(), !first);
+          }
+          // A new metric's first evaluation of this pose interpolates every fixed value.
+          auto euler = MakeEuler(fixed, pose[0], pose[1], pose[2], pose[3], pose[4], pose[5]);
+          auto fresh = makeMetric(estimation, euler);
+          fresh->SetMaximumNumberOfWorkUnits(units);
+          EXPECT_EQ(value, fresh->GetValue());
+          EXPECT_FALSE(fresh->GetUsedSIMD());
+          EXPECT_EQ(metric->GetJointHistogram(), fresh->GetJointHistogram());
+          EXPECT_EQ(metric->GetNumberOfValidPoints(), fresh->GetNumberOfValidPoints());
+          if (&pose - poses >= 2) // shifts of 4 to 6 mm: some samples leave the moving image
+          {
+            EXPECT_LT(metric->GetNumberOfValidPoints(),
+                      shrink->GetOutput()->GetLargestPossibleRegion().GetNumberOfPixels());
+          }
+        }
+      }
+      // A fixed transform that moves the fixed sampling: the values follow the interpolated ones, not the table.
+      auto fixedTransform = itk::TranslationTransform<double, 3>::New();
+      auto offset = fixedTransform->GetParameters();
+      offset[0] = 0.7;
+      offset[1] = -1.1;
+      offset[2] = 0.3;
+      fixedTransform->SetParameters(offset);
+      const double before = metric->GetValue();
+      metric->SetFixedTransform(fixedTransform);
+      auto fresh = makeMetric(estimation, reused);
+      fresh->SetFixedTransform(fixedTransform);
+      fresh->SetMaximumNumberOfWorkUnits(units);
+      const double expected = fresh->GetValue();
+      EXPECT_NE(expected, before);
+      for (int k = 0; k < 3; ++k)
+      {
+        EXPECT_EQ(metric->GetValue(), expected) << k;
+        EXPECT_TRUE(metric->GetUsedFastPath());
+        EXPECT_EQ(metric->GetJointHistogram(), fresh->GetJointHistogram()) << k;
+        if (NMIMetric3D::IsSIMDAvailable())
+        {
+          EXPECT_EQ(metric->GetUsedSIMD(), k > 0) << k; // a new table from the second evaluation on
+        }
+      }
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------------------------------------------
