@@ -53,11 +53,12 @@ struct NearestBinInteriorRow;
  * - NearestBin (default): each sample adds 1 to one bin pair; integer per-work-unit histograms are summed, so the
  *   value is bit-identical for any number of work units. The value is piecewise constant in the parameters, so it
  *   has no useful derivative: GetDerivative() and GetValueAndDerivative() throw an itk::ExceptionObject in this
- *   mode. Use it with a value-only optimiser such as HillClimbingOptimizerv4. On the fast path, with the virtual
- *   grid on the fixed grid, the fixed bins are precomputed and the interior of each row is counted by a kernel that
- *   uses AVX2 vector instructions when the processor has them (float moving images); it gives the same counts as
- *   the scalar kernel, bit for bit. SetUseSIMD(false), or the environment variable
- *   TSALLIS_REGISTRATION_SIMD=0, selects the scalar kernel.
+ *   mode. Use it with a value-only optimiser such as HillClimbingOptimizerv4. On the fast path the fixed bins are
+ *   precomputed (by Initialize() when the virtual grid is the fixed grid; otherwise, as on a shrunk pyramid level,
+ *   tabulated on the virtual grid at the second evaluation that samples the fixed image the same way), and the
+ *   interior of each row is counted by a kernel that uses AVX2 vector instructions when the processor has them
+ *   (float moving images); it gives the same counts as the scalar kernel, bit for bit, for both estimations.
+ *   SetUseSIMD(false), or the environment variable TSALLIS_REGISTRATION_SIMD=0, selects the scalar kernels.
  * - ParzenWindow: the fixed value falls in one bin, the moving value \f$m\f$ is spread with a cubic B-spline
  *   \f$\beta^3\f$ over four bins centred on \f$c = (m - m_{min})/(m_{max}-m_{min})\, n_{bins} - \frac12\f$; the
  *   moving axis carries two padding bins on each side (\f$n_{bins}+4\f$ bins). The weights are added in fixed point
