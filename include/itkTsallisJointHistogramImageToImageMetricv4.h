@@ -307,6 +307,16 @@ private:
   PrepareInteriorKernel(const SamplingGeometry & geometry, const BinMapping & bins, FixedBinSource source,
                         TsallisMetricDetail::NearestBinInteriorRow & kernel) const;
 
+  /** An AVX2 interior kernel (CountNearestBinInteriorAVX2 or AddParzenWindowInteriorAVX2). */
+  using InteriorKernelFunction = IndexValueType (*)(unsigned int, const TsallisMetricDetail::NearestBinInteriorRow &,
+                                                    IndexValueType, IndexValueType);
+
+  /** Runs the kernel over a row's interior when simd (otherwise nothing); counts its samples in valid and returns
+   * the first sample it left to the scalar loop. */
+  static IndexValueType
+  RunInteriorKernel(InteriorKernelFunction function, bool simd, const FastRow & row, const std::uint16_t * fixedBinRow,
+                    TsallisMetricDetail::NearestBinInteriorRow & kernel, SizeValueType & valid, bool & usedSIMD);
+
   /** The ParzenWindow fast path over one work unit (rows clipped, interior rows added by the scalar or AVX2
    * kernel, bit-identical). */
   void

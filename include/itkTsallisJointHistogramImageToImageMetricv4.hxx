@@ -381,18 +381,8 @@ itkTsallisMetricClass::CountNearestBinFast(const SamplingGeometry & g, ThreadIdT
     sinceFlush += samples;
   };
   auto interior = [&](const FastRow & r, const std::uint16_t * fixedBinRow) {
-    if (!simd)
-    {
-      return r.innerBegin;
-    }
-    kernel.rowStart = r.rowStart;
-    kernel.step = r.step;
-    kernel.fixedBins = fixedBinRow;
-    const IndexValueType x =
-      TsallisMetricDetail::CountNearestBinInteriorAVX2(Superclass::Dimension, kernel, r.innerBegin, r.innerEnd);
-    valid += static_cast<SizeValueType>(x - r.innerBegin);
-    usedSIMD = usedSIMD || x > r.innerBegin;
-    return x;
+    return RunInteriorKernel(
+      &TsallisMetricDetail::CountNearestBinInteriorAVX2, simd, r, fixedBinRow, kernel, valid, usedSIMD);
   };
   auto count = [&](SizeValueType a, double m) {
     ++local[a * bins + map.MovingBin(m)];
@@ -401,6 +391,25 @@ itkTsallisMetricClass::CountNearestBinFast(const SamplingGeometry & g, ThreadIdT
   this->VisitBinnedRows(g, workUnit, map, source, rowBegin, interior, count);
   flush();
   validPoints += valid;
+}
+
+itkTsallisMetricTemplate IndexValueType
+itkTsallisMetricClass::RunInteriorKernel(InteriorKernelFunction function, bool simd, const FastRow & r,
+                                         const std::uint16_t *                        fixedBinRow,
+                                         TsallisMetricDetail::NearestBinInteriorRow & kernel, SizeValueType & valid,
+                                         bool & usedSIMD)
+{
+  if (!simd)
+  {
+    return r.innerBegin;
+  }
+  kernel.rowStart = r.rowStart;
+  kernel.step = r.step;
+  kernel.fixedBins = fixedBinRow;
+  const IndexValueType x = function(Superclass::Dimension, kernel, r.innerBegin, r.innerEnd);
+  valid += static_cast<SizeValueType>(x - r.innerBegin);
+  usedSIMD = usedSIMD || x > r.innerBegin;
+  return x;
 }
 
 itkTsallisMetricTemplate bool
@@ -433,18 +442,8 @@ itkTsallisMetricClass::AddParzenWindowFast(const SamplingGeometry & g, ThreadIdT
   kernel.parzenCounts = counts;
   SizeValueType valid = 0;
   auto          interior = [&](const FastRow & r, const std::uint16_t * fixedBinRow) {
-    if (!simd)
-    {
-      return r.innerBegin;
-    }
-    kernel.rowStart = r.rowStart;
-    kernel.step = r.step;
-    kernel.fixedBins = fixedBinRow;
-    const IndexValueType x =
-      TsallisMetricDetail::AddParzenWindowInteriorAVX2(Superclass::Dimension, kernel, r.innerBegin, r.innerEnd);
-    valid += static_cast<SizeValueType>(x - r.innerBegin);
-    usedSIMD = usedSIMD || x > r.innerBegin;
-    return x;
+    return RunInteriorKernel(
+      &TsallisMetricDetail::AddParzenWindowInteriorAVX2, simd, r, fixedBinRow, kernel, valid, usedSIMD);
   };
   auto add = [&](SizeValueType a, double m) {
     AddParzenWindow(map, a, m, counts);
