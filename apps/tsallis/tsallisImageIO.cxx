@@ -410,6 +410,17 @@ ReaderErrorText(const itk::ExceptionObject & e)
   return text;
 }
 
+/** MetaIO's way of saying that the data stop before the end the header gives: only a message it printed. */
+void
+ThrowIfDataIncomplete(const std::string & path, const std::string & printed)
+{
+  if (printed.find("not read completely") != std::string::npos)
+  {
+    throw InputError("cannot read image '" + path + "': its data stop before the end its header gives (" + printed +
+                     ")");
+  }
+}
+
 unsigned int
 EffectiveDimension(const std::vector<std::size_t> & size)
 {
@@ -940,18 +951,16 @@ ReadImage(const std::string & path)
       image = reader->GetOutput();
     }
     image->DisconnectPipeline();
-    // MetaIO reports data that stop before the end the header gives only by printing, and returns the image.
-    const std::string printed = diagnostics.Text();
-    if (printed.find("not read completely") != std::string::npos)
-    {
-      throw InputError("cannot read image '" + path + "': its data stop before the end its header gives (" + printed +
-                       ")");
-    }
+    // MetaIO reports data that stop before the end the header gives by printing; before ITK 5.4 (MetaIO 2023-07-16,
+    // ITK c42090c681) it then returns the image, since then MetaImageIO throws "File cannot be read ... Reason: No
+    // such file or directory" as well: both are named the same way, from what MetaIO printed.
+    ThrowIfDataIncomplete(path, diagnostics.Text());
     return image;
   }
   catch (const itk::ExceptionObject & e)
   {
     const std::string printed = diagnostics.Text();
+    ThrowIfDataIncomplete(path, printed);
     throw InputError("cannot read image '" + path + "': it is truncated or corrupt (" + ReaderErrorText(e) +
                      (printed.empty() ? "" : "; " + printed) + ")");
   }
