@@ -12,8 +12,8 @@ if(COMMAND itk_module_test)
   set(TsallisRegistration_TEST_LIBRARIES ${TsallisRegistration-Test_LIBRARIES})
   # The image and transform I/O that the tool and the examples need are test dependencies here, so the tool and the
   # examples are built with the tests that run them (against an installed ITK the top-level build adds them). Like
-  # any ITK program they find ITK with those modules and include ITK_USE_FILE, which registers their I/O factories
-  # (without it no reader is found); inside ITK's own build through ITK's internal ITKConfig.cmake, as
+  # any ITK program they find ITK with those modules and register its I/O factories (without that no reader is
+  # found: CMake/TsallisRegistrationUseITK.cmake); inside ITK's own build through ITK's internal ITKConfig.cmake, as
   # itk_module_examples() does.
   if(ITK_SOURCE_DIR)
     set(ITK_DIR ${ITK_BINARY_DIR}/CMakeTmp)
@@ -21,7 +21,8 @@ if(COMMAND itk_module_test)
   set(_tr_program_components ${ITK_MODULE_TsallisRegistration-Test_DEPENDS})
   list(REMOVE_ITEM _tr_program_components TsallisRegistration)
   find_package(ITK REQUIRED COMPONENTS ${_tr_program_components})
-  include(${ITK_USE_FILE})
+  include(${CMAKE_CURRENT_SOURCE_DIR}/../CMake/TsallisRegistrationUseITK.cmake)
+  tsallis_registration_use_itk()
   if(ITK_SOURCE_DIR)
     unset(ITK_DIR)
   endif()

@@ -1,0 +1,23 @@
+# tsallis_registration_use_itk(): after find_package(ITK ...), what the module's programs (the tool, the examples,
+# the tests) need from that ITK, with ITK's factories (image and transform I/O, FFT) registered in them.
+#
+# Before ITK 6 this is ITK_USE_FILE (UseITK.cmake). ITK 6 deprecates UseITK.cmake, and with ITK_FUTURE_LEGACY_REMOVE
+# it stops with an error, for usage requirements of targets (ITK's itk_6_migration_guide.md, "Factory Registration
+# with Meta-Modules"): the registration headers are generated here, and a program gets them, their
+# ITK_<FACTORY>_FACTORY_REGISTER_MANAGER definitions and the include directories of header-only modules by linking
+# ITK_INTERFACE_LIBRARIES and the factory meta-modules ITK::ITK<factory>. Both are appended to ITK_LIBRARIES, which
+# the programs link, in the calling directory's scope.
+macro(tsallis_registration_use_itk)
+  if(ITK_VERSION_MAJOR LESS 6)
+    include(${ITK_USE_FILE})
+  else()
+    itk_generate_factory_registration()
+    list(APPEND ITK_LIBRARIES ${ITK_INTERFACE_LIBRARIES})
+    foreach(_tr_factory ${ITK_FACTORY_LIST})
+      if(TARGET ITK::ITK${_tr_factory})
+        list(APPEND ITK_LIBRARIES ITK::ITK${_tr_factory})
+      endif()
+    endforeach()
+    unset(_tr_factory)
+  endif()
+endmacro()
