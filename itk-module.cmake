@@ -14,6 +14,9 @@ string(REGEX REPLACE "  +" " " DOCUMENTATION "${DOCUMENTATION}")
 string(REPLACE ";" "," DOCUMENTATION "${DOCUMENTATION}")
 string(STRIP "${DOCUMENTATION}" DOCUMENTATION)
 
+# The tool reads PNG and JPEG files with libpng and libjpeg and scans DICOM headers with GDCM itself
+# (apps/CMakeLists.txt): ITKPNG, ITKJPEG and ITKGDCM are its direct dependencies. Inside ITK's own build only
+# the listed modules' include directories reach the tool (ITK's internal ITKConfig.cmake loads no others).
 itk_module(TsallisRegistration
   ENABLE_SHARED
   DEPENDS
@@ -41,6 +44,9 @@ itk_module(TsallisRegistration
     ITKIONIFTI
     ITKIONRRD
     ITKIOGDCM
+    ITKPNG
+    ITKJPEG
+    ITKGDCM
     ITKIOTransformBase
     ITKIOTransformInsightLegacy
     ITKIOTransformHDF5
