@@ -393,7 +393,8 @@ CheckFileBeforeReading(const std::string & path)
 }
 
 /** An ITK reader's exception as one line: without ITK's "itk::ERROR: Class(0x...): " inside it, and of Teem's
- * chain of "[nrrd] function: trouble" lines only the last, which says what is wrong. */
+ * chain of "[nrrd] function: trouble" lines only the last, which says what is wrong, without its function name
+ * ("_nrrdEncodingRaw_read" before ITK 6, "encodingRaw_read" since NrrdIO's update in ITK 9f0a5d3888). */
 std::string
 ReaderErrorText(const itk::ExceptionObject & e)
 {
@@ -404,8 +405,8 @@ ReaderErrorText(const itk::ExceptionObject & e)
   {
     const std::string reason = text.substr(last + 7);
     const auto        colon = reason.find(": ");
-    text =
-      "NRRD: " + (colon != std::string::npos && reason.compare(0, 1, "_") == 0 ? reason.substr(colon + 2) : reason);
+    text = "NRRD: " +
+           (std::regex_search(reason, std::regex("^[A-Za-z_][A-Za-z0-9_]*: ")) ? reason.substr(colon + 2) : reason);
   }
   return text;
 }
