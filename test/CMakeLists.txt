@@ -39,6 +39,11 @@ else()
   set(TsallisRegistration_TEST_LIBRARIES TsallisRegistration ${ITK_LIBRARIES})
 endif()
 
+# gtest_discover_tests() of the tool's tests below. Inside ITK's own build, and against an ITK 6 build tree, ITK has
+# included GoogleTest in another directory: the function is defined but the path of its discovery script is not set
+# here, and the tests would be "TsallisToolTests_NOT_BUILT".
+include(GoogleTest)
+
 set(TsallisRegistrationUnitTests_DEFAULT_SRCS
   itkTsallisEntropyGTest.cxx
   itkTsallisMutualInformationImageToImageMetricv4GTest.cxx
