@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The README's cluster recipe, on a real Slurm: starts a private munged, slurmctld and slurmd (one node, this
-# machine, in WORK_DIR, on free ports), submits a small capture-range study as a job array with --shard slurm,
-# merges it, and checks that the array ran every row exactly once and that the merged rows and table equal those
-# of the same study run in one process. Also checks that --shard slurm outside a job array is a usage error.
+# machine, in WORK_DIR, a link to a directory under /tmp, on free ports), submits a small capture-range study as a
+# job array with --shard slurm, merges it, and checks that the array ran every row exactly once and that the merged
+# rows and table equal those of the same study run in one process. Also checks that --shard slurm outside a job
+# array is a usage error.
 #
 #   CheckSlurmJobArray.sh TOOL WORK_DIR
 #
@@ -21,9 +22,15 @@ for command in slurmctld slurmd sbatch sinfo munged mungekey; do
   command -v "$command" > /dev/null || skip "'$command' is not installed (apt install slurmctld slurmd slurm-client munge)"
 done
 
+# The daemons' files are in a short directory under /tmp that WORK_DIR links to: MUNGE's socket and slurmd's step
+# sockets are Unix sockets, whose paths may not exceed 108 bytes, and a build tree can be deep (inside ITK's build:
+# .../itk-build/Modules/Remote/TsallisRegistration/test/slurm-job-array).
+if [ -L "$work" ]; then
+  rm -rf "$(readlink "$work")"
+fi
 rm -rf "$work"
-mkdir -p "$work"
-D=$(cd "$work" && pwd)
+D=$(mktemp -d /tmp/tsallis-slurm.XXXXXX)
+ln -s "$D" "$work"
 chmod 700 "$D"
 mkdir -p "$D/state" "$D/spool" "$D/munge"
 chmod 700 "$D/munge"
