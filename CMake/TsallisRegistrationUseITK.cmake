@@ -7,8 +7,12 @@
 # ITK_<FACTORY>_FACTORY_REGISTER_MANAGER definitions and the include directories of header-only modules by linking
 # ITK_INTERFACE_LIBRARIES and the factory meta-modules ITK::ITK<factory>. Both are appended to ITK_LIBRARIES, which
 # the programs link, in the calling directory's scope.
+#
+# ITK 6 is told from ITK 5 by its factory meta-module ITK::ITKImageIO, not by ITK_VERSION_MAJOR: inside ITK's own
+# build find_package(ITK) reads ITK's internal ITKConfig.cmake, which has no version file, and find_package then
+# resets ITK_VERSION_MAJOR.
 macro(tsallis_registration_use_itk)
-  if(ITK_VERSION_MAJOR LESS 6)
+  if(NOT TARGET ITK::ITKImageIO)
     include(${ITK_USE_FILE})
   else()
     itk_generate_factory_registration()
