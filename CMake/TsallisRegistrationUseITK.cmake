@@ -23,5 +23,13 @@ macro(tsallis_registration_use_itk)
       endif()
     endforeach()
     unset(_tr_factory)
+    # Inside ITK's own build ITK_LIBRARIES names the imported targets of system libraries that ITK found in its
+    # third-party modules' directories (ZLIB::ZLIB with ITK_USE_SYSTEM_ZLIB), which are not visible here.
+    foreach(_tr_package ZLIB PNG JPEG TIFF EXPAT)
+      if("${_tr_package}::${_tr_package}" IN_LIST ITK_LIBRARIES AND NOT TARGET ${_tr_package}::${_tr_package})
+        find_package(${_tr_package} REQUIRED)
+      endif()
+    endforeach()
+    unset(_tr_package)
   endif()
 endmacro()
