@@ -393,7 +393,8 @@ CheckFileBeforeReading(const std::string & path)
 }
 
 /** An ITK reader's exception as one line: without ITK's "itk::ERROR: Class(0x...): " inside it, and of Teem's
- * chain of "[nrrd] function: trouble" lines only the last, which says what is wrong. */
+ * chain of "[nrrd] function: trouble" lines only the last, which says what is wrong, without its function name
+ * ("_nrrdEncodingRaw_read" before ITK 6, "encodingRaw_read" since NrrdIO's update in ITK 9f0a5d3888). */
 std::string
 ReaderErrorText(const itk::ExceptionObject & e)
 {
@@ -404,10 +405,21 @@ ReaderErrorText(const itk::ExceptionObject & e)
   {
     const std::string reason = text.substr(last + 7);
     const auto        colon = reason.find(": ");
-    text =
-      "NRRD: " + (colon != std::string::npos && reason.compare(0, 1, "_") == 0 ? reason.substr(colon + 2) : reason);
+    text = "NRRD: " +
+           (std::regex_search(reason, std::regex("^[A-Za-z_][A-Za-z0-9_]*: ")) ? reason.substr(colon + 2) : reason);
   }
   return text;
+}
+
+/** MetaIO's way of saying that the data stop before the end the header gives: only a message it printed. */
+void
+ThrowIfDataIncomplete(const std::string & path, const std::string & printed)
+{
+  if (printed.find("not read completely") != std::string::npos)
+  {
+    throw InputError("cannot read image '" + path + "': its data stop before the end its header gives (" + printed +
+                     ")");
+  }
 }
 
 unsigned int
@@ -940,18 +952,16 @@ ReadImage(const std::string & path)
       image = reader->GetOutput();
     }
     image->DisconnectPipeline();
-    // MetaIO reports data that stop before the end the header gives only by printing, and returns the image.
-    const std::string printed = diagnostics.Text();
-    if (printed.find("not read completely") != std::string::npos)
-    {
-      throw InputError("cannot read image '" + path + "': its data stop before the end its header gives (" + printed +
-                       ")");
-    }
+    // MetaIO reports data that stop before the end the header gives by printing; before ITK 5.4 (MetaIO 2023-07-16,
+    // ITK c42090c681) it then returns the image, since then MetaImageIO throws "File cannot be read ... Reason: No
+    // such file or directory" as well: both are named the same way, from what MetaIO printed.
+    ThrowIfDataIncomplete(path, diagnostics.Text());
     return image;
   }
   catch (const itk::ExceptionObject & e)
   {
     const std::string printed = diagnostics.Text();
+    ThrowIfDataIncomplete(path, printed);
     throw InputError("cannot read image '" + path + "': it is truncated or corrupt (" + ReaderErrorText(e) +
                      (printed.empty() ? "" : "; " + printed) + ")");
   }
