@@ -23,6 +23,15 @@ if(TsallisRegistration_SANITIZE)
   add_compile_options(-fsanitize=${TsallisRegistration_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${TsallisRegistration_SANITIZE})
 endif()
+option(TsallisRegistration_BUILD_FUZZERS
+       "Build the libFuzzer harnesses of the tool's readers (apps/tsallis/fuzz/; needs clang, see utilities/fuzz.sh)" OFF)
+if(TsallisRegistration_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "TsallisRegistration_BUILD_FUZZERS needs clang with libFuzzer (CMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  # Coverage feedback for libFuzzer in every translation unit; the harnesses link -fsanitize=fuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 if(ITK_SOURCE_DIR)
   # 1. Inside ITK's own build tree (Modules/Remote).
@@ -31,6 +40,9 @@ if(ITK_SOURCE_DIR)
 endif()
 
 find_package(ITK REQUIRED)
+if(TsallisRegistration_BUILD_FUZZERS)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/CMake/TsallisRegistrationClangOnGnuITK.cmake)
+endif()
 find_file(TsallisRegistration_ITKModuleExternal ITKModuleExternal.cmake PATHS ${ITK_CMAKE_DIR} NO_DEFAULT_PATH)
 mark_as_advanced(TsallisRegistration_ITKModuleExternal)
 
