@@ -62,6 +62,16 @@ target_link_libraries(TsallisTool PUBLIC TsallisRegistration ${ITK_LIBRARIES})
 target_include_directories(TsallisTool PRIVATE ${ITKPNG_INCLUDE_DIRS} ${ITKJPEG_INCLUDE_DIRS})
 target_link_libraries(TsallisTool PRIVATE ${ITKPNG_LIBRARIES} ${ITKJPEG_LIBRARIES})
 
+# The entry functions of the fuzz harnesses (tsallis/fuzz/): the tool's readers fed with bytes. The tool's tests run
+# them on the regression inputs of test/fuzz-regressions/; the harnesses themselves are built only with
+# TsallisRegistration_BUILD_FUZZERS (clang, utilities/fuzz.sh).
+add_library(TsallisFuzzEntries STATIC tsallis/fuzz/tsallisFuzzEntries.cxx)
+target_include_directories(TsallisFuzzEntries PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tsallis/fuzz)
+target_link_libraries(TsallisFuzzEntries PUBLIC TsallisTool)
+if(TsallisRegistration_BUILD_FUZZERS)
+  add_subdirectory(tsallis/fuzz)
+endif()
+
 # Figures: the only translation unit that includes VTK.
 add_library(TsallisFigures STATIC tsallis/tsallisFigures.cxx)
 target_include_directories(TsallisFigures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tsallis)
