@@ -103,9 +103,14 @@ if(TARGET TsallisTool)
     tsallisMalformedInputGTest.cxx
     tsallisStudyRunnerGTest.cxx
     tsallisCorpusPhantomsGTest.cxx
+    tsallisFuzzRegressionsGTest.cxx
     )
   add_executable(TsallisToolTests ${TsallisToolTests_SRCS})
-  target_link_libraries(TsallisToolTests PRIVATE TsallisTool TsallisFigures ${ITK_LIBRARIES} GTest::gtest GTest::gtest_main)
+  target_link_libraries(TsallisToolTests PRIVATE TsallisTool TsallisFigures TsallisFuzzEntries ${ITK_LIBRARIES}
+                                                 GTest::gtest GTest::gtest_main)
+  # tsallisFuzzRegressionsGTest.cxx feeds the inputs the fuzz harnesses found through the harnesses' entry functions.
+  target_compile_definitions(TsallisToolTests
+                             PRIVATE TSALLIS_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz-regressions")
   target_compile_definitions(TsallisToolTests PRIVATE ${TsallisRegistration_TEST_DATA_DEFINES})
   # tsallisMalformedInputGTest.cxx runs the built tool on malformed binary images.
   target_compile_definitions(TsallisToolTests PRIVATE TSALLIS_TOOL="$<TARGET_FILE:tsallis>")
