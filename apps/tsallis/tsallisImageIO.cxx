@@ -216,8 +216,12 @@ Words(const std::string & text)
   return words;
 }
 
-/** The text header of a MetaImage (.mha, .mhd): every numeric field must hold finite numbers, and a detached data
- * file (ElementDataFile other than LOCAL, LIST or a file pattern) must exist. */
+/** The text header of a MetaImage (.mha, .mhd): every line up to ElementDataFile is a field "Key = value" (or
+ * "Key: value") with a key shorter than 255 characters, every numeric field holds finite numbers, and a detached data
+ * file (ElementDataFile other than LOCAL, LIST or a file pattern) must exist. MetaIO (ITK 5.2) reads a key up to '=',
+ * ':' or the end of the line, and copies an unknown key into a 255-character buffer: a longer one (a line of binary
+ * bytes, or the data of a header whose ElementDataFile was taken as the value of a line without '=') overflowed it
+ * and the process was aborted (found by the image-mha fuzz harness). */
 void
 CheckMetaImageHeader(const std::string & path)
 {
@@ -226,16 +230,27 @@ CheckMetaImageHeader(const std::string & path)
                                           "Rotation", "Orientation", "CenterOfRotation", "ElementNumberOfChannels" };
   std::ifstream       in(path, std::ios::binary);
   std::string         line;
-  for (int lines = 0; lines < 200 && std::getline(in, line); ++lines)
+  constexpr int       maximumHeaderLines = 200;
+  for (int lines = 0; lines < maximumHeaderLines && std::getline(in, line); ++lines)
   {
-    const auto equals = line.find('=');
+    const auto equals = line.find_first_of("=:");
     if (equals == std::string::npos)
     {
+      if (!Words(line).empty())
+      {
+        throw InputError("cannot read image '" + path + "': its header line " + std::to_string(lines + 1) +
+                         " is not a field 'Key = value'");
+      }
       continue;
     }
     const auto        words = Words(line.substr(0, equals));
     const std::string key = words.empty() ? std::string() : words.front();
     const std::string value = line.substr(equals + 1);
+    if (key.empty() || line.substr(0, equals).size() >= 255)
+    {
+      throw InputError("cannot read image '" + path + "': its header line " + std::to_string(lines + 1) +
+                       (key.empty() ? " has no field name" : " has a field name of 255 characters or more"));
+    }
     if (key == "ElementDataFile")
     {
       const auto data = Words(value);
@@ -256,6 +271,11 @@ CheckMetaImageHeader(const std::string & path)
         continue;
       }
       const auto numbers = Words(value);
+      if (numbers.empty())
+      {
+        // MetaIO would read the numbers from the next lines, and the fields after them as values.
+        throw InputError("cannot read image '" + path + "': its header field " + key + " has no value");
+      }
       for (std::size_t i = 0; i < numbers.size(); ++i)
       {
         if (!IsFiniteNumber(numbers[i]))
@@ -285,6 +305,8 @@ CheckMetaImageHeader(const std::string & path)
       }
     }
   }
+  throw InputError("cannot read image '" + path + "': its header has no ElementDataFile field in its first " +
+                   std::to_string(maximumHeaderLines) + " lines");
 }
 
 /** The text header of a NRRD (.nrrd, .nhdr): NRRD allows a spacing of "nan" (unknown), which ITK reads as 1. */
