@@ -55,13 +55,17 @@ WorkDirectory()
   return directory.path;
 }
 
-/** A fresh, empty subdirectory of WorkDirectory(). */
+/** A subdirectory of WorkDirectory(), created when missing; emptied first when fresh. The image and transform
+ * harnesses write one file name in theirs, overwritten by each input. */
 fs::path
-FreshDirectory(const std::string & name)
+Subdirectory(const std::string & name, bool fresh)
 {
   const fs::path  dir = WorkDirectory() / name;
   std::error_code ec;
-  fs::remove_all(dir, ec);
+  if (fresh)
+  {
+    fs::remove_all(dir, ec);
+  }
   fs::create_directories(dir);
   return dir;
 }
@@ -199,7 +203,7 @@ FuzzImage(const std::string & extension, const std::uint8_t * data, std::size_t 
 {
   if (extension == "dcm")
   {
-    const fs::path dir = FreshDirectory("series");
+    const fs::path dir = Subdirectory("series", false);
     const fs::path file = dir / "slice.dcm";
     WriteBytes(file, data, size);
     const FuzzResult asFile = WithErrorPolicy([&] { ReadImageAsRegisterDoes(file.string()); });
@@ -209,7 +213,7 @@ FuzzImage(const std::string & extension, const std::uint8_t * data, std::size_t 
     }
     return WithErrorPolicy([&] { ReadImageAsRegisterDoes(dir.string()); });
   }
-  const fs::path file = FreshDirectory("image") / ("input." + extension);
+  const fs::path file = Subdirectory("image", false) / ("input." + extension);
   WriteBytes(file, data, size);
   return WithErrorPolicy([&] { ReadImageAsRegisterDoes(file.string()); });
 }
@@ -217,7 +221,7 @@ FuzzImage(const std::string & extension, const std::uint8_t * data, std::size_t 
 FuzzResult
 FuzzTransform(const std::uint8_t * data, std::size_t size)
 {
-  const fs::path file = FreshDirectory("transform") / "input.tfm";
+  const fs::path file = Subdirectory("transform", false) / "input.tfm";
   WriteBytes(file, data, size);
   const FuzzResult itkFile = WithErrorPolicy([&] {
     const auto read = ReadTransform(file.string());
@@ -253,7 +257,7 @@ FuzzStudyRecords(const std::uint8_t * data, std::size_t size)
   }
   const unsigned int reader = data[0] % 6;
   const std::string  text = Text(data + 1, size - 1);
-  const fs::path     dir = FreshDirectory("study");
+  const fs::path     dir = Subdirectory("study", true);
   return WithErrorPolicy([&] {
     switch (reader)
     {

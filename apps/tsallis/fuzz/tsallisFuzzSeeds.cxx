@@ -48,7 +48,17 @@ Write(const TImage * image, const fs::path & directory, const std::string & exte
   {
     writer->SetImageIO(itk::GDCMImageIO::New());
   }
-  writer->Update();
+  try
+  {
+    writer->Update();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    // Not every format stores every image (GDCM writes no 3D single file of some kinds): a seed fewer.
+    std::cerr << "tsallis-fuzz-seeds: no seed " << path.string() << ": " << e.GetDescription() << "\n";
+    std::error_code ec;
+    fs::remove(path, ec);
+  }
 }
 
 template <typename TPixel, unsigned int VDimension>
