@@ -30,6 +30,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <iomanip>
 #include <iostream>
 #include <limits>
@@ -411,6 +412,48 @@ CheckFileBeforeReading(const std::string & path)
   else
   {
     CheckPictureFile(path); // PNG, JPEG, TIFF, BMP
+  }
+}
+
+/** The checks of CheckFileBeforeReading for the reader ITK picked, when the file's name does not name that reader's
+ * format: ITK picks a reader by a file's content, and the readers' crashes do not depend on the name (a PNG named
+ * .nii.gz made libpng abort the process; found by the image-nii.gz fuzz harness). */
+void
+CheckFileForReader(const std::string & path, const itk::ImageIOBase & io)
+{
+  const std::string lower = LowerCase(path);
+  const auto        named = [&lower](std::initializer_list<const char *> extensions) {
+    return std::any_of(
+      extensions.begin(), extensions.end(), [&lower](const char * extension) { return EndsWith(lower, extension); });
+  };
+  const std::string reader = io.GetNameOfClass();
+  if (reader == "MetaImageIO" && !named({ ".mha", ".mhd" }))
+  {
+    CheckMetaImageHeader(path);
+  }
+  else if (reader == "NrrdImageIO" && !named({ ".nrrd", ".nhdr" }))
+  {
+    CheckNrrdHeader(path);
+  }
+  else if (reader == "NiftiImageIO" && !named({ ".nii", ".nii.gz", ".hdr" }))
+  {
+    CheckNiftiHeader(path);
+  }
+  else if (reader == "PNGImageIO" && !named({ ".png" }))
+  {
+    CheckPictureFile(path, PictureFormat::PNG);
+  }
+  else if (reader == "JPEGImageIO" && !named({ ".jpg", ".jpeg" }))
+  {
+    CheckPictureFile(path, PictureFormat::JPEG);
+  }
+  else if (reader == "TIFFImageIO" && !named({ ".tif", ".tiff" }))
+  {
+    CheckPictureFile(path, PictureFormat::TIFF);
+  }
+  else if (reader == "BMPImageIO" && !named({ ".bmp" }))
+  {
+    CheckPictureFile(path, PictureFormat::BMP);
   }
 }
 
@@ -834,6 +877,7 @@ ReadImageInformation(const std::string & path)
         throw InputError("cannot read image '" + path +
                          "': no ITK image reader recognises this file (not an image, or truncated?)");
       }
+      CheckFileForReader(path, *io);
     }
     io->SetFileName(file);
     io->ReadImageInformation();

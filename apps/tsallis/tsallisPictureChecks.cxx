@@ -588,19 +588,39 @@ CheckPictureFile(const std::string & path)
   const std::string extension = Extension(path);
   if (extension == ".png")
   {
-    CheckPng(path);
+    CheckPictureFile(path, PictureFormat::PNG);
   }
   else if (extension == ".jpg" || extension == ".jpeg")
   {
-    CheckJpeg(path);
+    CheckPictureFile(path, PictureFormat::JPEG);
   }
   else if (extension == ".tif" || extension == ".tiff")
   {
-    TiffStructure(path).Check();
+    CheckPictureFile(path, PictureFormat::TIFF);
   }
   else if (extension == ".bmp")
   {
-    CheckBmp(path);
+    CheckPictureFile(path, PictureFormat::BMP);
+  }
+}
+
+void
+CheckPictureFile(const std::string & path, PictureFormat format)
+{
+  switch (format)
+  {
+    case PictureFormat::PNG:
+      CheckPng(path);
+      break;
+    case PictureFormat::JPEG:
+      CheckJpeg(path);
+      break;
+    case PictureFormat::TIFF:
+      TiffStructure(path).Check();
+      break;
+    case PictureFormat::BMP:
+      CheckBmp(path);
+      break;
   }
 }
 

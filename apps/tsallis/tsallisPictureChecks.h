@@ -22,6 +22,18 @@ namespace tsallis
 void
 CheckPictureFile(const std::string & path);
 
+/** The same checks for a file of the given format whatever its name: ITK picks an image's reader by its content (a
+ * PNG named .nii.gz is read by ITK's PNG reader), so the tool checks a file for the reader ITK picked. */
+enum class PictureFormat
+{
+  PNG,
+  JPEG,
+  TIFF,
+  BMP
+};
+void
+CheckPictureFile(const std::string & path, PictureFormat format);
+
 } // namespace tsallis
 
 #endif
