@@ -7,7 +7,11 @@
 #include "itkTransformFileReader.h"
 #include "itkTransformFileWriter.h"
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -300,11 +304,126 @@ WriteTransform(const TransformBaseType * transform, const std::string & path)
   });
 }
 
+namespace
+{
+std::string
+TrimmedText(const std::string & text)
+{
+  const auto first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos)
+  {
+    return {};
+  }
+  return text.substr(first, text.find_last_not_of(" \t\r\n") - first + 1);
+}
+
+/** The number of values of a Parameters or FixedParameters line; throws InputError unless each is a finite number. */
+std::size_t
+CountTransformValues(const std::string & path, std::size_t lineNumber, const std::string & values)
+{
+  std::istringstream in(values);
+  std::size_t        count = 0;
+  for (std::string word; in >> word; ++count)
+  {
+    char *       end = nullptr;
+    const double value = std::strtod(word.c_str(), &end);
+    if (end == word.c_str() || *end != '\0' || !std::isfinite(value))
+    {
+      throw InputError("cannot read transform '" + path + "': line " + std::to_string(lineNumber) + " holds '" + word +
+                       "', not a finite number");
+    }
+  }
+  return count;
+}
+
+/** A text transform file (ITK's .tfm / .txt), checked before ITK reads it: ITK 5.2's reader (TxtTransformIO) gives a
+ * transform the parameters a file lists without comparing their number with the transform's (fewer than a
+ * Euler3DTransform's 6 were read past the end of their array: AddressSanitizer heap-buffer-overflow), and throws
+ * std::out_of_range on a "Transform:" line it cannot split (both found by the transform fuzz harness). Every transform
+ * must be a linear one that ITK's factory creates (or a composite of them), each Parameters and FixedParameters line
+ * must hold exactly that transform's number of finite numbers. */
+void
+CheckTextTransformFile(const std::string & path)
+{
+  std::string lower = path;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  const auto endsWith = [&lower](const std::string & ending) {
+    return lower.size() >= ending.size() && lower.compare(lower.size() - ending.size(), ending.size(), ending) == 0;
+  };
+  const std::string text = ReadTextFile(path);
+  if (!endsWith(".tfm") && !endsWith(".txt") && text.rfind("#Insight Transform File", 0) != 0)
+  {
+    return; // HDF5, Matlab: ITK's other transform readers
+  }
+  std::istringstream         in(text);
+  std::string                line;
+  TransformBaseType::Pointer current;
+  std::string                currentName;
+  std::size_t                transforms = 0;
+  for (std::size_t lineNumber = 1; std::getline(in, line); ++lineNumber)
+  {
+    line = TrimmedText(line);
+    if (line.empty() || line[0] == '#')
+    {
+      continue;
+    }
+    const auto colon = line.find(':');
+    const auto key = TrimmedText(line.substr(0, colon));
+    const auto value = colon == std::string::npos ? std::string() : line.substr(colon + 1);
+    const auto where = "cannot read transform '" + path + "': line " + std::to_string(lineNumber);
+    if (colon == std::string::npos || (key != "Transform" && key != "Parameters" && key != "FixedParameters"))
+    {
+      throw InputError(where + " is not 'Transform:', 'Parameters:' or 'FixedParameters:'");
+    }
+    if (key == "Transform")
+    {
+      currentName = TrimmedText(value);
+      std::string name = currentName; // ITK reads a float transform as its double version
+      for (auto at = name.find("_float_"); at != std::string::npos; at = name.find("_float_"))
+      {
+        name.replace(at, 7, "_double_");
+      }
+      const auto created = itk::ObjectFactoryBase::CreateInstance(name.c_str());
+      current = dynamic_cast<TransformBaseType *>(created.GetPointer());
+      if (current.IsNull())
+      {
+        throw InputError(where + ": '" + currentName + "' is not a transform ITK knows");
+      }
+      if (current->GetTransformCategory() != TransformBaseType::TransformCategoryEnum::Linear &&
+          name.rfind("CompositeTransform_", 0) != 0)
+      {
+        throw InputError(where + ": '" + currentName +
+                         "' is not a linear transform (the tool reads linear transforms and composites of them)");
+      }
+      ++transforms;
+      continue;
+    }
+    if (current.IsNull())
+    {
+      throw InputError(where + ": " + key + " before any 'Transform:' line");
+    }
+    const std::size_t count = CountTransformValues(path, lineNumber, value);
+    const std::size_t expected =
+      key == "Parameters" ? current->GetNumberOfParameters() : current->GetFixedParameters().Size();
+    if (count != expected)
+    {
+      throw InputError(where + ": " + currentName + " has " + std::to_string(expected) + " " + key + ", not " +
+                       std::to_string(count));
+    }
+  }
+  if (transforms == 0)
+  {
+    throw InputError("cannot read transform '" + path + "': the file holds no transform");
+  }
+}
+} // namespace
+
 TransformBaseType::Pointer
 ReadTransform(const std::string & path)
 {
   RequireExists(path, "transform");
   itk::TransformFactoryBase::RegisterDefaultTransforms();
+  CheckTextTransformFile(path);
   try
   {
     auto reader = itk::TransformFileReaderTemplate<double>::New();
@@ -320,6 +439,11 @@ ReadTransform(const std::string & path)
   catch (const itk::ExceptionObject & e)
   {
     throw InputError("cannot read transform '" + path + "': " + ExceptionText(e));
+  }
+  catch (const std::logic_error & e)
+  {
+    // ITK's text reader's own errors in parsing a line (std::out_of_range from std::string).
+    throw InputError("cannot read transform '" + path + "': a line of it is malformed (" + e.what() + ")");
   }
 }
 
