@@ -49,6 +49,14 @@ ParseNumber(const std::string & text, double & value)
   return end != nullptr && *end == '\0' && std::isfinite(value);
 }
 
+/** A whole number from 0 to maximum (a count or an index of a row read back); false for anything else, which a cast
+ * to an unsigned type would make undefined (a negative start was found by the study fuzz harness). */
+bool
+ParseWholeNumber(const std::string & text, double maximum, double & value)
+{
+  return ParseNumber(text, value) && value >= 0.0 && value <= maximum && value == std::floor(value);
+}
+
 std::string
 Number(double value)
 {
@@ -607,7 +615,7 @@ ParseCaptureRangeRow(const std::string & line, CaptureRangeRow & row)
     return false;
   }
   double v = 0.0;
-  if (!ParseNumber(f[0], v) || v < 0.0)
+  if (!ParseWholeNumber(f[0], 9007199254740992.0, v))
   {
     return false;
   }
@@ -616,7 +624,7 @@ ParseCaptureRangeRow(const std::string & line, CaptureRangeRow & row)
   row.q = f[2];
   row.fov = f[3];
   row.fovSpec = f[4];
-  if (!ParseNumber(f[5], row.level) || !ParseNumber(f[6], v))
+  if (!ParseNumber(f[5], row.level) || !ParseWholeNumber(f[6], 4294967295.0, v))
   {
     return false;
   }
@@ -654,7 +662,7 @@ ParseCaptureRangeRow(const std::string & line, CaptureRangeRow & row)
     return false;
   }
   row.success = f[22] == "1";
-  if (!ParseNumber(f[23], v))
+  if (!ParseWholeNumber(f[23], 9007199254740992.0, v))
   {
     return false;
   }

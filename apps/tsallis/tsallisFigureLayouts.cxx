@@ -224,6 +224,20 @@ ParseNumberField(const std::string & text, const std::string & what, const std::
   return v;
 }
 
+/** A field that must be a whole number from 0 to maximum (an index, a start, a count); throws InputError otherwise (a
+ * negative start cast to unsigned was found by the study fuzz harness). */
+double
+ParseWholeNumberField(const std::string & text, const std::string & what, const std::string & where, double maximum)
+{
+  const double v = ParseNumberField(text, what, where);
+  if (v < 0.0 || v > maximum || v != std::floor(v))
+  {
+    throw InputError(where + ": the " + what + " '" + text + "' is not a whole number from 0 to " +
+                     FormatNumber(maximum));
+  }
+  return v;
+}
+
 /** The header's columns by name. */
 std::map<std::string, std::size_t>
 ColumnsByName(const std::string & header)
@@ -273,13 +287,21 @@ ParseCaptureFigureRows(const std::string & text, const std::string & sourceName)
     }
     CaptureFigureRow row;
     row.index =
-      columns.count("index") ? static_cast<std::size_t>(ParseNumberField(column(f, "index"), "index", where)) : i - 1;
+      columns.count("index")
+        ? static_cast<std::size_t>(ParseWholeNumberField(column(f, "index"), "index", where, 9007199254740992.0))
+        : i - 1;
     row.measure = column(f, "measure");
     row.fov = column(f, "fov");
     row.fovSpec = column(f, "fov_spec");
     row.level = ParseNumberField(column(f, "level"), "level", where);
-    row.start =
-      columns.count("start") ? static_cast<unsigned int>(ParseNumberField(column(f, "start"), "start", where)) : 0u;
+    row.start = columns.count("start")
+                  ? static_cast<unsigned int>(ParseWholeNumberField(column(f, "start"), "start", where, 4294967295.0))
+                  : 0u;
+    // A field of view's spec: a fraction of the image, or a width "Wmm" (the figure labels read it).
+    if (!row.fovSpec.empty() && row.fovSpec.find("mm") == std::string::npos)
+    {
+      ParseNumberField(row.fovSpec, "fov_spec", where);
+    }
     const std::string success = column(f, "success");
     if (success != "0" && success != "1")
     {
@@ -498,8 +520,10 @@ ParsePaperCaptureCells(const std::string & text, const std::string & sourceName)
     cell.measure = Trim(f[columns["measure"]]);
     cell.level = ParseNumberField(Trim(f[columns["level_mm"]]), "level", where);
     cell.fov = Trim(f[columns["fov"]]);
-    cell.successes = static_cast<unsigned int>(ParseNumberField(Trim(f[columns["successes"]]), "count", where));
-    cell.starts = static_cast<unsigned int>(ParseNumberField(Trim(f[columns["starts"]]), "count", where));
+    cell.successes =
+      static_cast<unsigned int>(ParseWholeNumberField(Trim(f[columns["successes"]]), "count", where, 4294967295.0));
+    cell.starts =
+      static_cast<unsigned int>(ParseWholeNumberField(Trim(f[columns["starts"]]), "count", where, 4294967295.0));
     cells.push_back(cell);
   }
   return cells;
@@ -618,7 +642,8 @@ MakeCaptureRangeFigures(const std::string & directory, const std::string & modal
     const std::string       text = ReadTextFile(options.string());
     if (std::regex_search(text, m, re))
     {
-      starts = static_cast<unsigned int>(std::stoul(m[1].str()));
+      starts = static_cast<unsigned int>(
+        ParseWholeNumberField(m[1].str(), "number of starts", options.string(), 4294967295.0));
     }
   }
   const CaptureGrid         grid = MakeCaptureGrid(rows, starts);
