@@ -471,6 +471,17 @@ private:
         case 325:
           tileCounts = entry;
           break;
+        case 306:
+          // ITK 5.2's TIFF reader copies the 20 bytes TIFF gives a DateTime ("YYYY:MM:DD HH:MM:SS" and a NUL) from
+          // libtiff's copy of the tag, whatever its length: a shorter one was read past its end (AddressSanitizer
+          // heap-buffer-overflow in TIFFImageIO::ReadTIFFTags, found by the image-tif fuzz harness).
+          if (entry.type == 2 && entry.count != 20)
+          {
+            Refuse(m_Path,
+                   "it is not a valid TIFF file (the DateTime of its " + name + " has " + std::to_string(entry.count) +
+                     " characters, not the 20 TIFF requires)");
+          }
+          break;
         default:
           break;
       }
