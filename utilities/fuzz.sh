@@ -122,7 +122,10 @@ for h in $harnesses; do
   cov=$(sed -n 's/.*cov: \([0-9]*\).*/\1/p' <<< "$last")
   ft=$(sed -n 's/.*ft: \([0-9]*\).*/\1/p' <<< "$last")
   corp=$(sed -n 's/.*corp: \([0-9]*\).*/\1/p' <<< "$last")
-  execs=$(sed -n 's/.*exec\/s:\{0,1\} \([0-9]*\).*/\1/p' <<< "$last")
+  # executions over the run's time (fork mode's own exec/s is that of the last job only)
+  runs=$(sed -n 's/^#\([0-9]*\).*/\1/p' <<< "$last")
+  took=$(sed -n 's/.* time: \([0-9]*\)s.*/\1/p' <<< "$last")
+  execs=$([[ -n $runs && -n $took && $took -gt 0 ]] && echo $((runs / took)) || echo "")
   findings=$(find "$work/artifacts/$h" -type f \( -name 'crash-*' -o -name 'timeout-*' -o -name 'oom-*' -o -name 'leak-*' \) | wc -l)
   printf '%-14s %8s %10s %8s %8s %8s %s\n' "$h" "$seconds" "${execs:--}" "${cov:--}" "${ft:--}" "${corp:--}" "$findings"
 done
