@@ -573,6 +573,15 @@ CheckBmp(const std::string & path)
   {
     Refuse(path, "it is not a valid BMP file (its header gives " + std::to_string(bits) + " bits per pixel)");
   }
+  if (compression == 1 || compression == 2)
+  {
+    // ITK 5.2's BMP reader decodes run-length encoded pixels without checking where a run or a line ends: a
+    // malformed RLE8 stream wrote outside the image's buffer and corrupted the heap (AddressSanitizer: a free of a
+    // pointer not from malloc, found by the image-bmp fuzz harness).
+    Refuse(path,
+           "it is a run-length encoded BMP (compression " + std::to_string(compression) +
+             "), which ITK's BMP reader does not decode safely; save it uncompressed");
+  }
   std::uint64_t expected = dataOffset;
   if (compression == 0 || compression == 3) // uncompressed rows (BI_RGB, BI_BITFIELDS), padded to 4 bytes
   {
