@@ -30,6 +30,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <iomanip>
 #include <iostream>
 #include <limits>
@@ -216,8 +217,12 @@ Words(const std::string & text)
   return words;
 }
 
-/** The text header of a MetaImage (.mha, .mhd): every numeric field must hold finite numbers, and a detached data
- * file (ElementDataFile other than LOCAL, LIST or a file pattern) must exist. */
+/** The text header of a MetaImage (.mha, .mhd): every line up to ElementDataFile is a field "Key = value" (or
+ * "Key: value") with a key shorter than 255 characters, every numeric field holds finite numbers, and a detached data
+ * file (ElementDataFile other than LOCAL, LIST or a file pattern) must exist. MetaIO (ITK 5.2) reads a key up to '=',
+ * ':' or the end of the line, and copies an unknown key into a 255-character buffer: a longer one (a line of binary
+ * bytes, or the data of a header whose ElementDataFile was taken as the value of a line without '=') overflowed it
+ * and the process was aborted (found by the image-mha fuzz harness). */
 void
 CheckMetaImageHeader(const std::string & path)
 {
@@ -226,16 +231,27 @@ CheckMetaImageHeader(const std::string & path)
                                           "Rotation", "Orientation", "CenterOfRotation", "ElementNumberOfChannels" };
   std::ifstream       in(path, std::ios::binary);
   std::string         line;
-  for (int lines = 0; lines < 200 && std::getline(in, line); ++lines)
+  constexpr int       maximumHeaderLines = 200;
+  for (int lines = 0; lines < maximumHeaderLines && std::getline(in, line); ++lines)
   {
-    const auto equals = line.find('=');
+    const auto equals = line.find_first_of("=:");
     if (equals == std::string::npos)
     {
+      if (!Words(line).empty())
+      {
+        throw InputError("cannot read image '" + path + "': its header line " + std::to_string(lines + 1) +
+                         " is not a field 'Key = value'");
+      }
       continue;
     }
     const auto        words = Words(line.substr(0, equals));
     const std::string key = words.empty() ? std::string() : words.front();
     const std::string value = line.substr(equals + 1);
+    if (key.empty() || line.substr(0, equals).size() >= 255)
+    {
+      throw InputError("cannot read image '" + path + "': its header line " + std::to_string(lines + 1) +
+                       (key.empty() ? " has no field name" : " has a field name of 255 characters or more"));
+    }
     if (key == "ElementDataFile")
     {
       const auto data = Words(value);
@@ -256,6 +272,11 @@ CheckMetaImageHeader(const std::string & path)
         continue;
       }
       const auto numbers = Words(value);
+      if (numbers.empty())
+      {
+        // MetaIO would read the numbers from the next lines, and the fields after them as values.
+        throw InputError("cannot read image '" + path + "': its header field " + key + " has no value");
+      }
       for (std::size_t i = 0; i < numbers.size(); ++i)
       {
         if (!IsFiniteNumber(numbers[i]))
@@ -285,6 +306,8 @@ CheckMetaImageHeader(const std::string & path)
       }
     }
   }
+  throw InputError("cannot read image '" + path + "': its header has no ElementDataFile field in its first " +
+                   std::to_string(maximumHeaderLines) + " lines");
 }
 
 /** The text header of a NRRD (.nrrd, .nhdr): NRRD allows a spacing of "nan" (unknown), which ITK reads as 1. */
@@ -389,6 +412,48 @@ CheckFileBeforeReading(const std::string & path)
   else
   {
     CheckPictureFile(path); // PNG, JPEG, TIFF, BMP
+  }
+}
+
+/** The checks of CheckFileBeforeReading for the reader ITK picked, when the file's name does not name that reader's
+ * format: ITK picks a reader by a file's content, and the readers' crashes do not depend on the name (a PNG named
+ * .nii.gz made libpng abort the process; found by the image-nii.gz fuzz harness). */
+void
+CheckFileForReader(const std::string & path, const itk::ImageIOBase & io)
+{
+  const std::string lower = LowerCase(path);
+  const auto        named = [&lower](std::initializer_list<const char *> extensions) {
+    return std::any_of(
+      extensions.begin(), extensions.end(), [&lower](const char * extension) { return EndsWith(lower, extension); });
+  };
+  const std::string reader = io.GetNameOfClass();
+  if (reader == "MetaImageIO" && !named({ ".mha", ".mhd" }))
+  {
+    CheckMetaImageHeader(path);
+  }
+  else if (reader == "NrrdImageIO" && !named({ ".nrrd", ".nhdr" }))
+  {
+    CheckNrrdHeader(path);
+  }
+  else if (reader == "NiftiImageIO" && !named({ ".nii", ".nii.gz", ".hdr" }))
+  {
+    CheckNiftiHeader(path);
+  }
+  else if (reader == "PNGImageIO" && !named({ ".png" }))
+  {
+    CheckPictureFile(path, PictureFormat::PNG);
+  }
+  else if (reader == "JPEGImageIO" && !named({ ".jpg", ".jpeg" }))
+  {
+    CheckPictureFile(path, PictureFormat::JPEG);
+  }
+  else if (reader == "TIFFImageIO" && !named({ ".tif", ".tiff" }))
+  {
+    CheckPictureFile(path, PictureFormat::TIFF);
+  }
+  else if (reader == "BMPImageIO" && !named({ ".bmp" }))
+  {
+    CheckPictureFile(path, PictureFormat::BMP);
   }
 }
 
@@ -824,6 +889,7 @@ ReadImageInformation(const std::string & path)
         throw InputError("cannot read image '" + path +
                          "': no ITK image reader recognises this file (not an image, or truncated?)");
       }
+      CheckFileForReader(path, *io);
     }
     io->SetFileName(file);
     io->ReadImageInformation();

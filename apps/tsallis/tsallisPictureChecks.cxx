@@ -471,6 +471,17 @@ private:
         case 325:
           tileCounts = entry;
           break;
+        case 306:
+          // ITK 5.2's TIFF reader copies the 20 bytes TIFF gives a DateTime ("YYYY:MM:DD HH:MM:SS" and a NUL) from
+          // libtiff's copy of the tag, whatever its length: a shorter one was read past its end (AddressSanitizer
+          // heap-buffer-overflow in TIFFImageIO::ReadTIFFTags, found by the image-tif fuzz harness).
+          if (entry.type == 2 && entry.count != 20)
+          {
+            Refuse(m_Path,
+                   "it is not a valid TIFF file (the DateTime of its " + name + " has " + std::to_string(entry.count) +
+                     " characters, not the 20 TIFF requires)");
+          }
+          break;
         default:
           break;
       }
@@ -562,6 +573,15 @@ CheckBmp(const std::string & path)
   {
     Refuse(path, "it is not a valid BMP file (its header gives " + std::to_string(bits) + " bits per pixel)");
   }
+  if (compression == 1 || compression == 2)
+  {
+    // ITK 5.2's BMP reader decodes run-length encoded pixels without checking where a run or a line ends: a
+    // malformed RLE8 stream wrote outside the image's buffer and corrupted the heap (AddressSanitizer: a free of a
+    // pointer not from malloc, found by the image-bmp fuzz harness).
+    Refuse(path,
+           "it is a run-length encoded BMP (compression " + std::to_string(compression) +
+             "), which ITK's BMP reader does not decode safely; save it uncompressed");
+  }
   std::uint64_t expected = dataOffset;
   if (compression == 0 || compression == 3) // uncompressed rows (BI_RGB, BI_BITFIELDS), padded to 4 bytes
   {
@@ -588,19 +608,39 @@ CheckPictureFile(const std::string & path)
   const std::string extension = Extension(path);
   if (extension == ".png")
   {
-    CheckPng(path);
+    CheckPictureFile(path, PictureFormat::PNG);
   }
   else if (extension == ".jpg" || extension == ".jpeg")
   {
-    CheckJpeg(path);
+    CheckPictureFile(path, PictureFormat::JPEG);
   }
   else if (extension == ".tif" || extension == ".tiff")
   {
-    TiffStructure(path).Check();
+    CheckPictureFile(path, PictureFormat::TIFF);
   }
   else if (extension == ".bmp")
   {
-    CheckBmp(path);
+    CheckPictureFile(path, PictureFormat::BMP);
+  }
+}
+
+void
+CheckPictureFile(const std::string & path, PictureFormat format)
+{
+  switch (format)
+  {
+    case PictureFormat::PNG:
+      CheckPng(path);
+      break;
+    case PictureFormat::JPEG:
+      CheckJpeg(path);
+      break;
+    case PictureFormat::TIFF:
+      TiffStructure(path).Check();
+      break;
+    case PictureFormat::BMP:
+      CheckBmp(path);
+      break;
   }
 }
 
