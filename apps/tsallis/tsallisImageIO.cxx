@@ -36,6 +36,7 @@
 #include <limits>
 #include <mutex>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <unistd.h>
 #include <zlib.h>
@@ -226,14 +227,42 @@ Words(const std::string & text)
 void
 CheckMetaImageHeader(const std::string & path)
 {
-  static const char * numericFields[] = { "NDims",    "DimSize",     "ElementSpacing",   "ElementSize",
-                                          "Offset",   "Position",    "Origin",           "TransformMatrix",
-                                          "Rotation", "Orientation", "CenterOfRotation", "ElementNumberOfChannels" };
-  std::ifstream       in(path, std::ios::binary);
-  std::string         line;
-  constexpr int       maximumHeaderLines = 200;
-  for (int lines = 0; lines < maximumHeaderLines && std::getline(in, line); ++lines)
+  static const char *  numericFields[] = { "NDims",    "DimSize",     "ElementSpacing",   "ElementSize",
+                                           "Offset",   "Position",    "Origin",           "TransformMatrix",
+                                           "Rotation", "Orientation", "CenterOfRotation", "ElementNumberOfChannels" };
+  std::ifstream        in(path, std::ios::binary);
+  std::string          line;
+  constexpr int        maximumHeaderLines = 200;
+  std::error_code      ec;
+  const std::uintmax_t fileBytes = fs::file_size(path, ec);
+  std::string          compressedDataSize;
+  bool                 compressed = false;
+  // MetaIO copies string values into buffers of 255 characters (a longer ObjectType overflowed one: found by the
+  // image-mha fuzz harness).
+  const auto nextLine = [&in](std::string & text) {
+    if (!std::getline(in, text))
+    {
+      return false;
+    }
+    if (!text.empty() && text.back() == '\r')
+    {
+      text.pop_back(); // CR LF
+    }
+    return true;
+  };
+  for (int lines = 0; lines < maximumHeaderLines && nextLine(line); ++lines)
   {
+    if (line.find('\r') != std::string::npos)
+    {
+      // MetaIO ends a field's name at a carriage return but its value only at a newline.
+      throw InputError("cannot read image '" + path + "': its header line " + std::to_string(lines + 1) +
+                       " holds a carriage return");
+    }
+    if (line.size() >= 255)
+    {
+      throw InputError("cannot read image '" + path + "': its header line " + std::to_string(lines + 1) + " has " +
+                       std::to_string(line.size()) + " characters; MetaImage reads at most 254");
+    }
     const auto equals = line.find_first_of("=:");
     if (equals == std::string::npos)
     {
@@ -257,13 +286,52 @@ CheckMetaImageHeader(const std::string & path)
       const auto data = Words(value);
       const bool detached = data.size() == 1 && data[0] != "LOCAL" && data[0] != "Local" && data[0] != "local" &&
                             data[0] != "LIST" && data[0].find('%') == std::string::npos;
-      std::error_code ec;
       if (detached && !fs::exists(fs::path(path).parent_path() / data[0], ec))
       {
         throw InputError("cannot read image '" + path + "': its data file '" + data[0] +
                          "' (ElementDataFile) does not exist");
       }
+      // MetaIO allocates CompressedDataSize bytes before it reads the compressed data: at most the data file's size.
+      const bool local = data.size() == 1 && (data[0] == "LOCAL" || data[0] == "Local" || data[0] == "local");
+      if (compressed && compressedDataSize.empty() && local)
+      {
+        // Without it MetaIO takes the size from a failed file position: 2^63 - 1 bytes (found by the fuzz harness).
+        throw InputError("cannot read image '" + path +
+                         "': its header says CompressedData = True but gives no CompressedDataSize");
+      }
+      if (!compressedDataSize.empty() && (local || detached))
+      {
+        const std::uintmax_t bytes = local ? fileBytes : fs::file_size(fs::path(path).parent_path() / data[0], ec);
+        const auto           numbers = Words(compressedDataSize);
+        if (numbers.size() != 1 || !IsWholeNumber(numbers[0], 0.0, static_cast<double>(bytes)))
+        {
+          throw InputError("cannot read image '" + path +
+                           "': its header field CompressedDataSize =" + compressedDataSize +
+                           " is not a whole number of bytes up to its data file's " + std::to_string(bytes));
+        }
+      }
       return; // the data follow
+    }
+    if (key == "CompressedDataSize")
+    {
+      compressedDataSize = value;
+    }
+    if (key == "CompressedData")
+    {
+      compressed = !Words(value).empty() && (Words(value)[0] == "True" || Words(value)[0] == "true");
+    }
+    if (key == "ElementType")
+    {
+      // An unknown type has no size, by which MetaIO divides (SIGFPE, found by the image-mha fuzz harness).
+      static const std::set<std::string> types = { "MET_CHAR",      "MET_UCHAR",      "MET_SHORT", "MET_USHORT",
+                                                   "MET_INT",       "MET_UINT",       "MET_LONG",  "MET_ULONG",
+                                                   "MET_LONG_LONG", "MET_ULONG_LONG", "MET_FLOAT", "MET_DOUBLE" };
+      const auto                         type = Words(value);
+      if (type.size() != 1 || types.count(type[0]) == 0)
+      {
+        throw InputError("cannot read image '" + path + "': its header field ElementType =" + value +
+                         " is not a MetaImage element type");
+      }
     }
     for (const char * field : numericFields)
     {
