@@ -46,10 +46,12 @@ add_library(TsallisTool STATIC
   tsallis/tsallisStudyRunner.cxx
   tsallis/tsallisText.cxx
   tsallis/tsallisFigureLayouts.cxx
+  tsallis/qa/tsallisQualityCheck.cxx
   ${CMAKE_CURRENT_BINARY_DIR}/tsallisPaperData.cxx
   )
 # The tool's parts are in folders by concern (phantom/: the phantom generators of the validation corpus).
-target_include_directories(TsallisTool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tsallis ${CMAKE_CURRENT_SOURCE_DIR}/tsallis/phantom)
+target_include_directories(TsallisTool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tsallis ${CMAKE_CURRENT_SOURCE_DIR}/tsallis/phantom
+                                              ${CMAKE_CURRENT_SOURCE_DIR}/tsallis/qa)
 # GDCM itself (tsallisImageIO.cxx scans a series' slice headers with gdcm::Scanner, and names a truncated slice by
 # reading it with GDCM's warnings on, which ITK turns off).
 target_include_directories(TsallisTool PRIVATE ${ITKGDCM_INCLUDE_DIRS})

@@ -51,6 +51,7 @@ set(TsallisRegistrationUnitTests_DEFAULT_SRCS
   itkHalfCircleOverlapModelGTest.cxx
   itkTsallisPreprocessingGTest.cxx
   itkTsallisMetricFactoryGTest.cxx
+  itkRegistrationQualityCheckGTest.cxx
   )
 # A developer working on one part may build only its tests:
 #   -DTsallisRegistration_UNIT_TEST_SOURCES=itkHillClimbingOptimizerv4GTest.cxx
@@ -127,6 +128,9 @@ if(TARGET TsallisTool)
   add_executable(TsallisValidationTests tsallisValidationGTest.cxx)
   target_link_libraries(TsallisValidationTests PRIVATE TsallisTool ${ITK_LIBRARIES} GTest::gtest GTest::gtest_main)
   target_compile_definitions(TsallisValidationTests PRIVATE ${TsallisRegistration_TEST_DATA_DEFINES})
+  # The QA tests run the built tool for its exit status (--fail-on-suspect).
+  target_compile_definitions(TsallisValidationTests PRIVATE TSALLIS_TOOL="$<TARGET_FILE:tsallis>")
+  add_dependencies(TsallisValidationTests tsallis)
   gtest_discover_tests(TsallisValidationTests PROPERTIES LABELS registration TIMEOUT 900 DISCOVERY_TIMEOUT 60)
 
   # The corner error between two transform files, for results of other tools (utilities/compare-peers.sh).

@@ -19,13 +19,22 @@
 // seed 1) with its known poses, CT -> MR and PET -> MR registered with nmi exactly as `tsallis register` does, and
 // the RIRE error at the 8 corners of the moving volume compared with the truth the phantom applied. Also: the
 // Tsallis measures at q = 1 reproduce the Shannon ones bit for bit on the same 3D pair.
+#include "tsallisArguments.h"
+#include "tsallisCaptureRange.h"
+#include "tsallisFiles.h"
+#include "tsallisImageIO.h"
 #include "tsallisPhantom.h"
+#include "tsallisQualityCheck.h"
 #include "tsallisRegistration.h"
 #include "tsallisRire.h"
+
+#include "itkMultiThreaderBase.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
+#include <sys/wait.h>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -222,4 +231,155 @@ TEST_F(TsallisValidation, NmitAtQOneIsNmiBitForBit)
   Report("ct_nmi", shannon, nullptr);
   Report("ct_nmit1", tsallis1, nullptr);
   ExpectSameRegistration(shannon, tsallis1);
+}
+
+// The QA verdict (issue 28) on results the truth labels. The start is the capture-range study's start 0 of level
+// 30 (30 mm and 30 degrees off the truth, seed 1) at full field of view, registered with the fast preset as
+// `tsallis capture-range --preset fast --qa` does: MI fails from it (the truth says so), NMI succeeds.
+namespace
+{
+struct QaCase
+{
+  tsallis::RegistrationResult registration;
+  tsallis::QualityCheckResult qa;
+  double                      error{ 0.0 };
+};
+
+tsallis::CaptureStart
+FarStart(const tsallis::Phantom & phantom)
+{
+  return tsallis::DrawCaptureStart(phantom.ctTruth, tsallis::CaptureImageCentre(phantom.mr.image), 30.0, 0, 1);
+}
+
+tsallis::RegistrationOptions
+FastOptions(const std::string & metric)
+{
+  // The preset as the tool reads it.
+  tsallis::ArgumentParser parser("test", "");
+  tsallis::AddScheduleOptions(parser, "levels");
+  parser.Parse(std::vector<std::string>{ "--preset", "fast" });
+  tsallis::RegistrationOptions options;
+  tsallis::ReadScheduleOptions(parser, "levels", options);
+  options.metric = metric;
+  EXPECT_EQ(tsallis::ScheduleName(options), "fast");
+  return options;
+}
+
+QaCase
+RegisterAndCheck(const tsallis::Phantom & phantom, const std::string & metric)
+{
+  QaCase     c;
+  const auto start = FarStart(phantom);
+  const auto options = FastOptions(metric);
+  c.registration =
+    tsallis::RegisterImages<3>(phantom.mr.image, phantom.ct.image, options, start.transform.GetPointer());
+  c.error = MovingCornerErrors(c.registration, phantom.ctTruth, phantom.ct.image).mean;
+  tsallis::QualityCheckOptions check;
+  check.enabled = true;
+  c.qa = tsallis::CheckRegistration<3>(phantom.mr.image, phantom.ct.image, options, c.registration, check);
+  std::cout << "[qa] " << metric << ": corner error " << c.error << " mm, verdict " << c.qa.verdict << " ("
+            << c.qa.reason << "), spread " << c.qa.spreadMm << " mm, gap " << c.qa.similarityGap << ", "
+            << c.qa.disagreements << " disagreeing, check " << c.qa.seconds << " s against " << c.registration.seconds
+            << " s" << std::endl;
+  return c;
+}
+
+std::string
+Quoted(const std::string & text)
+{
+  return "'" + text + "'";
+}
+} // namespace
+
+TEST_F(TsallisValidation, QaFlagsMiFromAFarStartAndPassesNmi)
+{
+  TSALLIS_NEED_PHANTOM();
+  const auto mi = RegisterAndCheck(*s_Phantom, "mi");
+  EXPECT_GT(mi.error, 10.0) << "the known failure is no longer one: choose another";
+  EXPECT_EQ(mi.qa.verdict, "suspect");
+  EXPECT_FALSE(mi.qa.reason.empty());
+  EXPECT_GT(mi.qa.spreadMm, 10.0);
+  EXPECT_EQ(mi.qa.distancesMm.size(), 4u);
+
+  const auto nmi = RegisterAndCheck(*s_Phantom, "nmi");
+  EXPECT_LT(nmi.error, 2.0) << "the known success is no longer one";
+  EXPECT_EQ(nmi.qa.verdict, "pass");
+  EXPECT_TRUE(nmi.qa.reason.empty());
+  EXPECT_LT(nmi.qa.spreadMm, 10.0);
+  EXPECT_EQ(nmi.qa.disagreements, 0u);
+  EXPECT_LT(nmi.qa.referenceDriftMm, 10.0);
+}
+
+// The verdict and its evidence do not depend on the number of threads (the histograms are integer counts).
+TEST_F(TsallisValidation, QaEvidenceIsTheSameForOneAndTwoThreads)
+{
+  TSALLIS_NEED_PHANTOM();
+  const int threads = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(1);
+  const auto one = RegisterAndCheck(*s_Phantom, "mi");
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(2);
+  const auto two = RegisterAndCheck(*s_Phantom, "mi");
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(threads);
+  EXPECT_EQ(one.registration.parameters, two.registration.parameters);
+  EXPECT_EQ(one.qa.verdict, two.qa.verdict);
+  EXPECT_EQ(one.qa.reason, two.qa.reason);
+  EXPECT_EQ(one.qa.spreadMm, two.qa.spreadMm);
+  EXPECT_EQ(one.qa.similarityGap, two.qa.similarityGap);
+  EXPECT_EQ(one.qa.referenceDriftMm, two.qa.referenceDriftMm);
+  EXPECT_EQ(one.qa.disagreements, two.qa.disagreements);
+  EXPECT_EQ(one.qa.betterRestarts, two.qa.betterRestarts);
+  EXPECT_EQ(one.qa.distancesMm, two.qa.distancesMm);
+  EXPECT_EQ(one.qa.gaps, two.qa.gaps);
+  EXPECT_EQ(one.qa.metricEvaluations, two.qa.metricEvaluations);
+  // Without the times, the restarts' records are the same text.
+  auto withoutTimes = [](tsallis::Json details) {
+    std::string text = details.Dump(0);
+    std::string out;
+    for (std::size_t i = 0; i < text.size();)
+    {
+      const auto at = text.find("\"seconds\":", i);
+      if (at == std::string::npos)
+      {
+        out += text.substr(i);
+        break;
+      }
+      out += text.substr(i, at - i);
+      i = text.find_first_of(",}", at);
+    }
+    return out;
+  };
+  EXPECT_EQ(withoutTimes(one.qa.details), withoutTimes(two.qa.details));
+}
+
+// --fail-on-suspect: exit status 3 for the failure, 0 for the success; the transform and the JSON are written in
+// both cases, the JSON with the verdict.
+TEST_F(TsallisValidation, FailOnSuspectExitsThreeOnTheFailureAndZeroOnTheSuccess)
+{
+  TSALLIS_NEED_PHANTOM();
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(testing::TempDir()) / "tsallis-qa-exit";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  tsallis::WriteImage<3>(s_Phantom->mr.image, (dir / "mr.nii.gz").string());
+  tsallis::WriteImage<3>(s_Phantom->ct.image, (dir / "ct.nii.gz").string());
+  tsallis::WriteTransform(FarStart(*s_Phantom).transform.GetPointer(), (dir / "start.tfm").string());
+  for (const auto & [metric, expected] : { std::pair<std::string, int>{ "mi", 3 }, { "nmi", 0 } })
+  {
+    const fs::path    json = dir / (metric + ".json");
+    const std::string command = Quoted(TSALLIS_TOOL) + " register --fixed " + Quoted((dir / "mr.nii.gz").string()) +
+                                " --moving " + Quoted((dir / "ct.nii.gz").string()) + " --initial-transform " +
+                                Quoted((dir / "start.tfm").string()) + " --metric " + metric +
+                                " --preset fast --fail-on-suspect --output-transform " +
+                                Quoted((dir / (metric + ".tfm")).string()) + " --output-json " + Quoted(json.string()) +
+                                " > " + Quoted((dir / (metric + ".out")).string()) + " 2>&1";
+    const int status = std::system(command.c_str());
+    ASSERT_TRUE(WIFEXITED(status)) << command;
+    EXPECT_EQ(WEXITSTATUS(status), expected) << command;
+    EXPECT_TRUE(fs::exists(dir / (metric + ".tfm")));
+    const std::string text = tsallis::ReadTextFile(json.string());
+    EXPECT_NE(text.find(expected == 3 ? "\"verdict\": \"suspect\"" : "\"verdict\": \"pass\""), std::string::npos)
+      << text;
+    const std::string out = tsallis::ReadTextFile((dir / (metric + ".out")).string());
+    EXPECT_NE(out.find(expected == 3 ? "QA verdict: suspect" : "QA verdict: pass"), std::string::npos) << out;
+  }
 }

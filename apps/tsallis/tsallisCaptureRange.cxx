@@ -14,6 +14,7 @@
 #include "itkMatrixOffsetTransformBase.h"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -175,6 +176,7 @@ OptionsRecord(const CaptureRangeOptions & options, double successMm)
     .Set("success_mm", Number(successMm))
     .Set("success_rule", options.successMm > 0.0 ? "given" : "auto");
   AddRegistrationRecord(j, r);
+  AddQualityCheckRecord(j, options.quality);
   return j;
 }
 
@@ -363,6 +365,7 @@ ParseCaptureRangeArguments(const std::vector<std::string> & arguments, CaptureRa
                    "success: mean corner error below MM; auto = max(2, cbrt(moving voxel volume) rounded up to 0.5)",
                    "auto");
   AddScheduleOptions(parser, "pyramid");
+  AddQualityCheckOptions(parser, false);
   parser.AddOption("bins", "N", "histogram bins per image", "64");
   parser.AddOption("fixed-fwhm", "MM", "fixed image resolution (FWHM mm, or mr|ct|pet); with --moving-fwhm");
   parser.AddOption("moving-fwhm", "MM", "moving image resolution (FWHM mm, or mr|ct|pet: 1, 1, 8.5 mm)");
@@ -396,6 +399,7 @@ ParseCaptureRangeArguments(const std::vector<std::string> & arguments, CaptureRa
     const std::string success = parser.GetString("success-mm");
     options.successMm = success == "auto" ? 0.0 : parser.GetDouble("success-mm", 0.0, 1e6, true);
     ReadScheduleOptions(parser, "pyramid", options.registration);
+    options.quality = ReadQualityCheckOptions(parser, false);
     options.registration.bins = static_cast<unsigned int>(parser.GetInt("bins", 2, 4096));
     options.registration.transform = "euler";
     if (parser.IsSet("fixed-fwhm") != parser.IsSet("moving-fwhm"))
@@ -574,11 +578,14 @@ CaptureMeasureLabel(const std::string & measure)
 // CSV
 
 std::string
-CaptureRangeCsvHeader()
+CaptureRangeCsvHeader(bool qa)
 {
-  return "index,measure,q,fov,fov_spec,level,start,start_ax,start_ay,start_az,start_tx,start_ty,start_tz,"
-         "start_error_mean,final_ax,final_ay,final_az,final_tx,final_ty,final_tz,error_mean,error_max,success,"
-         "metric_evaluations,seconds,status,preset";
+  return std::string("index,measure,q,fov,fov_spec,level,start,start_ax,start_ay,start_az,start_tx,start_ty,start_tz,"
+                     "start_error_mean,final_ax,final_ay,final_az,final_tx,final_ty,final_tz,error_mean,error_max,"
+                     "success,metric_evaluations,seconds,status,preset") +
+         (qa ? ",qa_verdict,qa_spread_mm,qa_gap,qa_drift_mm,qa_disagreements,qa_better,qa_seconds,qa_distances_mm,qa_"
+               "gaps"
+             : "");
 }
 
 std::string
@@ -603,6 +610,19 @@ FormatCaptureRangeRow(const CaptureRangeRow & row)
   std::replace(status.begin(), status.end(), ',', ';');
   std::replace(status.begin(), status.end(), '"', '\'');
   os << status << ',' << row.preset;
+  if (row.hasQa)
+  {
+    os << ',' << row.qaVerdict << ',' << Number(row.qaSpreadMm) << ',' << Number(row.qaGap) << ','
+       << Number(row.qaDriftMm) << ',' << row.qaDisagreements << ',' << row.qaBetter << ',' << Number(row.qaSeconds);
+    for (const auto * list : { &row.qaDistancesMm, &row.qaGaps })
+    {
+      os << ',';
+      for (std::size_t i = 0; i < list->size(); ++i)
+      {
+        os << (i ? ";" : "") << (std::isfinite((*list)[i]) ? Number((*list)[i]) : std::string("nan"));
+      }
+    }
+  }
   return os.str();
 }
 
@@ -610,7 +630,7 @@ bool
 ParseCaptureRangeRow(const std::string & line, CaptureRangeRow & row)
 {
   const auto f = Split(line, ',');
-  if (f.size() != 27)
+  if (f.size() != 27 && f.size() != 36)
   {
     return false;
   }
@@ -673,6 +693,40 @@ ParseCaptureRangeRow(const std::string & line, CaptureRangeRow & row)
   }
   row.status = f[25];
   row.preset = f[26];
+  row.hasQa = f.size() == 36;
+  if (row.hasQa)
+  {
+    row.qaVerdict = f[27];
+    double disagreements = 0.0;
+    double better = 0.0;
+    if ((row.qaVerdict != "pass" && row.qaVerdict != "suspect" && row.qaVerdict != "error") ||
+        !ParseNumber(f[28], row.qaSpreadMm) || !ParseNumber(f[29], row.qaGap) || !ParseNumber(f[30], row.qaDriftMm) ||
+        !ParseWholeNumber(f[31], 64.0, disagreements) || !ParseWholeNumber(f[32], 64.0, better) ||
+        !ParseNumber(f[33], row.qaSeconds))
+    {
+      return false;
+    }
+    row.qaDisagreements = static_cast<unsigned int>(disagreements);
+    row.qaBetter = static_cast<unsigned int>(better);
+    std::vector<double> * lists[2] = { &row.qaDistancesMm, &row.qaGaps };
+    for (int k = 0; k < 2; ++k)
+    {
+      lists[k]->clear();
+      if (f[34 + k].empty())
+      {
+        continue;
+      }
+      for (const auto & item : Split(f[34 + k], ';'))
+      {
+        double x = std::numeric_limits<double>::quiet_NaN();
+        if (item != "nan" && !ParseNumber(item, x))
+        {
+          return false;
+        }
+        lists[k]->push_back(x);
+      }
+    }
+  }
   return !row.status.empty() && !row.preset.empty();
 }
 
@@ -727,7 +781,12 @@ FormatCaptureRangeTable(const CaptureRangeOptions & options, const std::vector<C
     unsigned int        successes{ 0 };
     unsigned int        finished{ 0 };
     std::vector<double> successErrors; // mean corner errors of the successful rows
+    unsigned int        qaRows{ 0 };
+    unsigned int        flaggedFailures{ 0 }; // failures with a suspect (or error) verdict
+    unsigned int        qaFailures{ 0 };
+    unsigned int        flaggedSuccesses{ 0 }; // successes with a suspect verdict
   };
+  bool anyQa = false;
   // cells[m][l][f]
   std::vector<std::vector<std::vector<Cell>>> cells(nm, std::vector<std::vector<Cell>>(nl, std::vector<Cell>(nf)));
   const auto                                  plan = PlanRows(options);
@@ -744,6 +803,15 @@ FormatCaptureRangeTable(const CaptureRangeOptions & options, const std::vector<C
     {
       c.successes += 1;
       c.successErrors.push_back(row.errorMean);
+    }
+    if (row.hasQa)
+    {
+      anyQa = true;
+      c.qaRows += 1;
+      const bool flagged = row.qaVerdict != "pass";
+      c.qaFailures += row.success ? 0 : 1;
+      c.flaggedFailures += (!row.success && flagged) ? 1 : 0;
+      c.flaggedSuccesses += (row.success && flagged) ? 1 : 0;
     }
   }
   std::ostringstream os;
@@ -838,6 +906,35 @@ FormatCaptureRangeTable(const CaptureRangeOptions & options, const std::vector<C
     text << std::fixed << std::setprecision(2) << median;
     return text.str();
   });
+  if (anyQa)
+  {
+    unsigned int failures = 0;
+    unsigned int flaggedFailures = 0;
+    unsigned int successes = 0;
+    unsigned int flaggedSuccesses = 0;
+    for (const auto & byMeasure : cells)
+    {
+      for (const auto & byLevel : byMeasure)
+      {
+        for (const auto & c : byLevel)
+        {
+          failures += c.qaFailures;
+          flaggedFailures += c.flaggedFailures;
+          successes += c.qaRows - c.qaFailures;
+          flaggedSuccesses += c.flaggedSuccesses;
+        }
+      }
+    }
+    os << "\n## QA verdict (--qa)\n\n"
+          "The verdict without ground truth (short restarts from the result and from perturbed starts) against the "
+          "truth's label. Each cell: failures flagged / failures, then successes flagged / successes. In all: "
+       << flaggedFailures << " of " << failures << " failures flagged, " << flaggedSuccesses << " of " << successes
+       << " successes flagged.\n\n";
+    table([](const Cell & c) {
+      return std::to_string(c.flaggedFailures) + "/" + std::to_string(c.qaFailures) + ", " +
+             std::to_string(c.flaggedSuccesses) + "/" + std::to_string(c.qaRows - c.qaFailures);
+    });
+  }
   return os.str();
 }
 
@@ -885,7 +982,8 @@ CompleteCaptureRows(const std::string & text)
   for (std::size_t i = 0; i < lines.size(); ++i)
   {
     CaptureRangeRow row;
-    if (!lines[i].empty() && !(i == 0 && lines[i] == CaptureRangeCsvHeader()) && ParseCaptureRangeRow(lines[i], row))
+    const bool header = i == 0 && (lines[i] == CaptureRangeCsvHeader(false) || lines[i] == CaptureRangeCsvHeader(true));
+    if (!lines[i].empty() && !header && ParseCaptureRangeRow(lines[i], row))
     {
       rows.push_back(FormatCaptureRangeRow(row));
     }
@@ -987,6 +1085,20 @@ RunCaptureRow(const CaptureImageType * fixed, const CaptureImageType * moving, c
     row.metricEvaluations = result.metricEvaluations;
     row.seconds = result.seconds;
     row.status = "ok";
+    if (options.quality.enabled)
+    {
+      row.hasQa = true;
+      const auto qa = CheckRegistration<3>(images.fixed, images.moving, r, result, options.quality);
+      row.qaVerdict = qa.verdict;
+      row.qaSpreadMm = qa.spreadMm;
+      row.qaGap = qa.similarityGap;
+      row.qaDriftMm = std::isfinite(qa.referenceDriftMm) ? qa.referenceDriftMm : -1.0;
+      row.qaDisagreements = qa.disagreements;
+      row.qaBetter = qa.betterRestarts;
+      row.qaSeconds = qa.seconds;
+      row.qaDistancesMm = qa.distancesMm;
+      row.qaGaps = qa.gaps;
+    }
   }
   catch (const itk::ExceptionObject & e)
   {
@@ -999,6 +1111,14 @@ RunCaptureRow(const CaptureImageType * fixed, const CaptureImageType * moving, c
     row.finalParameters.clear();
     row.success = false;
     row.status = std::string("error: ") + OneLine(e.what());
+  }
+  if (options.quality.enabled && row.status != "ok")
+  {
+    // A registration that throws says so itself: no verdict is needed.
+    row.hasQa = true;
+    row.qaVerdict = "error";
+    row.qaSpreadMm = row.qaGap = row.qaDriftMm = row.qaSeconds = 0.0;
+    row.qaDisagreements = row.qaBetter = 0;
   }
   return row;
 }
@@ -1013,6 +1133,10 @@ CaptureProgressText(const CaptureRangeRow & row)
   {
     line << std::fixed << std::setprecision(2) << row.errorMean << " mm " << (row.success ? "ok" : "FAIL") << " ("
          << row.seconds << " s)";
+    if (row.hasQa)
+    {
+      line << ", QA " << row.qaVerdict << " (spread " << row.qaSpreadMm << " mm, " << row.qaSeconds << " s)";
+    }
   }
   else
   {
@@ -1052,7 +1176,7 @@ RunCaptureRangeStudy(const CaptureImageType * fixed, const CaptureImageType * mo
 
   StudyRunnerSettings settings;
   settings.csvPath = summary.csvPath;
-  settings.csvHeader = CaptureRangeCsvHeader();
+  settings.csvHeader = CaptureRangeCsvHeader(options.quality.enabled);
   settings.jobs = options.jobs;
   settings.threads = options.threads;
   settings.singleThreadedJobs = true; // so that a row does not depend on the load

@@ -50,6 +50,7 @@
 #ifndef tsallisCaptureRange_h
 #define tsallisCaptureRange_h
 
+#include "tsallisQualityCheck.h"
 #include "tsallisRegistration.h"
 
 #include "itkImage.h"
@@ -95,6 +96,7 @@ struct CaptureRangeOptions
   unsigned int                    seed{ 1 };
   double                          successMm{ 0.0 }; ///< 0: auto from the moving voxel size
   RegistrationOptions             registration;     ///< metric and progress are set per row
+  QualityCheckOptions             quality;          ///< --qa: the QA verdict of every registration
   unsigned int                    jobs{ 1 };        ///< registrations at once, each single-threaded when > 1
   unsigned int                    threads{ 0 };     ///< ITK threads in all (--threads); 0: ITK's global default
   unsigned int                    shardIndex{ 0 };
@@ -173,11 +175,24 @@ struct CaptureRangeRow
   double              seconds{ 0.0 };
   std::string         status{ "ok" };    ///< "ok" or "error: <message>"
   std::string         preset{ "paper" }; ///< the registration schedule (paper | fast | custom)
+  /** With --qa: the QA verdict without ground truth (tsallisQualityCheck.h) and its evidence. */
+  bool         hasQa{ false };
+  std::string  qaVerdict;
+  double       qaSpreadMm{ 0.0 };
+  double       qaGap{ 0.0 };
+  double       qaDriftMm{ 0.0 };
+  unsigned int qaDisagreements{ 0 };
+  unsigned int qaBetter{ 0 };
+  double       qaSeconds{ 0.0 };
+  /** Per perturbed restart: distance to the reference's end (mm) and relative gap; NaN for a failed restart. */
+  std::vector<double> qaDistancesMm;
+  std::vector<double> qaGaps;
 };
 
-/** The CSV header line (no newline) and the text of a row (no newline). */
+/** The CSV header line (no newline; with the QA columns after the others when qa) and the text of a row (no
+ * newline; with the QA columns when the row has them). */
 std::string
-CaptureRangeCsvHeader();
+CaptureRangeCsvHeader(bool qa = false);
 std::string
 FormatCaptureRangeRow(const CaptureRangeRow & row);
 /** Parse one CSV line; returns false when it is not a complete row. */

@@ -18,6 +18,7 @@
 // tsallis register: the paper's registration of a moving image (CT, PET) to a fixed image (MR).
 #include "tsallisCommands.h"
 #include "tsallisCommon.h"
+#include "tsallisQualityCheck.h"
 #include "tsallisRegistration.h"
 #include "tsallisRire.h"
 
@@ -146,7 +147,8 @@ CornerErrors(const itk::Transform<double, VDimension, VDimension> * truth,
 
 template <unsigned int VDimension>
 int
-Register(const tsallis::ArgumentParser & parser, tsallis::RegistrationOptions options)
+Register(const tsallis::ArgumentParser & parser, tsallis::RegistrationOptions options,
+         const tsallis::QualityCheckOptions & quality)
 {
   using TransformType = itk::Transform<double, VDimension, VDimension>;
   const std::string                    fixedPath = parser.GetString("fixed");
@@ -199,6 +201,24 @@ Register(const tsallis::ArgumentParser & parser, tsallis::RegistrationOptions op
   }
 
   tsallis::WriteTransform(result.transform, parser.GetString("output-transform"));
+  // The QA verdict without ground truth (after the transform is written: a long check loses nothing).
+  tsallis::QualityCheckResult qa;
+  if (quality.enabled)
+  {
+    if (!parser.GetFlag("quiet"))
+    {
+      std::cout << "  QA: " << quality.restarts + 1 << " short restarts (" << quality.translationMm << " mm, "
+                << quality.rotationDegrees << " degrees)" << std::endl;
+    }
+    try
+    {
+      qa = tsallis::CheckRegistration<VDimension>(fixed, moving, options, result, quality);
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      throw tsallis::InputError("the QA check failed: " + tsallis::ExceptionText(e));
+    }
+  }
   if (parser.IsSet("output-image"))
   {
     auto resampled = tsallis::ResampleMovingImage<VDimension>(fixed, moving, result.transform);
@@ -254,6 +274,10 @@ Register(const tsallis::ArgumentParser & parser, tsallis::RegistrationOptions op
     {
       json.Set("truth", truthJson);
     }
+    if (quality.enabled)
+    {
+      json.Set("qa", tsallis::QualityCheckJson(qa, quality, result.seconds));
+    }
     tsallis::WriteTextFile(parser.GetString("output-json"), json.Dump() + "\n");
   }
   if (!parser.GetFlag("quiet"))
@@ -265,7 +289,23 @@ Register(const tsallis::ArgumentParser & parser, tsallis::RegistrationOptions op
       os << ' ' << p;
     }
     os << ", " << result.metricEvaluations << " evaluations, " << result.seconds << " s\n";
+    if (quality.enabled)
+    {
+      os << "  QA verdict: " << qa.verdict << (qa.reason.empty() ? "" : " (" + qa.reason + ")") << "; restart spread "
+         << qa.spreadMm << " mm, similarity gap " << qa.similarityGap << ", check " << qa.seconds << " s ("
+         << (result.seconds > 0.0 ? qa.seconds / result.seconds : 0.0) << "x the registration)\n";
+    }
     std::cout << os.str();
+  }
+  else if (quality.enabled)
+  {
+    // A pipeline that asks for the verdict sees it even with --quiet.
+    std::cout << "QA verdict: " << qa.verdict << "\n";
+  }
+  if (quality.enabled && qa.Suspect() && parser.GetFlag("fail-on-suspect"))
+  {
+    std::cerr << commandName << ": the QA verdict is suspect: " << qa.reason << "\n";
+    return 3;
   }
   return 0;
 }
@@ -311,6 +351,7 @@ tsallis::RunRegisterCommand(int argc, char * argv[])
                      "most memory the images may take (MiB, or with a unit: 512M, 2G); refused before anything is "
                      "read when the images as read, their pre-processed copies, a pyramid level's or the output "
                      "image would need more (default: half of the physical memory)");
+    AddQualityCheckOptions(parser, true);
     parser.AddFlag("quiet", "no progress output");
     if (!parser.Parse(argc, argv))
     {
@@ -341,6 +382,7 @@ tsallis::RunRegisterCommand(int argc, char * argv[])
     {
       parser.Fail(e.what());
     }
+    const QualityCheckOptions quality = ReadQualityCheckOptions(parser, true);
     if (parser.IsSet("threads"))
     {
       itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(parser.GetInt("threads", 1, 1024));
@@ -380,9 +422,9 @@ tsallis::RunRegisterCommand(int argc, char * argv[])
     if (dimension == 2)
     {
       CheckRegistrationMemory<2>(fixedInformation, movingInformation, options, outputImage, 1, limit);
-      return Register<2>(parser, options);
+      return Register<2>(parser, options, quality);
     }
     CheckRegistrationMemory<3>(fixedInformation, movingInformation, options, outputImage, 1, limit);
-    return Register<3>(parser, options);
+    return Register<3>(parser, options, quality);
   });
 }

@@ -379,6 +379,8 @@ RegisterImages(const itk::Image<float, VDimension> * fixed, const itk::Image<flo
     result.levels.push_back(toSummary(r));
   }
   result.transform = registration->GetModifiableTransform();
+  result.preprocessedFixed = registration->GetModifiablePreprocessedFixedImage();
+  result.preprocessedMoving = registration->GetModifiablePreprocessedMovingImage();
   return result;
 }
 

@@ -107,6 +107,10 @@ struct RegistrationResult
   double                                seconds{ 0.0 };
   std::vector<RegistrationLevelSummary> levels;
   itk::TransformBase::Pointer           transform; ///< the final transform (an itk::MatrixOffsetTransformBase)
+  /** The images the pyramid was built from (after resolution matching, border exclusion and cubic resampling; an
+   * itk::Image<float, dimension> each), for checks that climb again on the same data (tsallisQualityCheck.h). */
+  itk::DataObject::Pointer preprocessedFixed;
+  itk::DataObject::Pointer preprocessedMoving;
 };
 
 class ArgumentParser;
