@@ -58,7 +58,7 @@ namespace itk
  *
  * Restart \f$k\f$ \e disagrees when \f$\delta_k >\f$ DistanceThreshold, and \e beats the result when it disagrees
  * and \f$g_k >\f$ GapThreshold. The verdict is Suspect when at least one restart beats the result, or when at least
- * MaximumDisagreements restarts disagree (0: this second rule is off), or when the reference itself drifts farther
+ * MaximumDisagreements restarts disagree (default 2; 0: this rule is off), or when the reference itself drifts farther
  * than DistanceThreshold, or when the reference registration fails; otherwise Pass. A perturbed restart that fails
  * (throws) counts as disagreeing. The cost is bounded by the \f$K + 1\f$ short registrations; GetSeconds() reports
  * it.
@@ -164,7 +164,8 @@ public:
   /** Relative value gap above which a disagreeing restart beats the result (>= 0; default 0.001). */
   itkSetMacro(GapThreshold, double);
   itkGetConstMacro(GapThreshold, double);
-  /** Disagreeing restarts that make the result suspect by themselves (0: off; default 0). */
+  /** Disagreeing restarts that make the result suspect by themselves (0: off; default 2, chosen on the capture-range
+   * runs of the tool's own phantom generator, see the README's QA section). */
   itkSetMacro(MaximumDisagreements, unsigned int);
   itkGetConstMacro(MaximumDisagreements, unsigned int);
 
@@ -223,7 +224,7 @@ private:
   double                 m_RotationPerturbation{ 15.0 };
   double                 m_DistanceThreshold{ 10.0 };
   double                 m_GapThreshold{ 0.001 };
-  unsigned int           m_MaximumDisagreements{ 0 };
+  unsigned int           m_MaximumDisagreements{ 2 };
 
   Verdict              m_Verdict{ Verdict::Pass };
   std::string          m_Reason;

@@ -345,6 +345,102 @@ TEST(TsallisCaptureRange, DefaultMeasuresAndPresetAreRecorded)
   EXPECT_NE(tsallis::CaptureRangeCsvHeader().find(",preset"), std::string::npos);
 }
 
+// --qa: the QA columns follow the others; rows with and without them read back as written; the table counts the
+// flagged failures and successes against the truth's labels; bad QA options are usage errors.
+TEST(TsallisCaptureRange, QaColumnsRoundTripAndTheTableCountsFlaggedRows)
+{
+  const std::vector<std::string> base{ "--fixed", "f.nii", "--moving", "m.nii", "--truth", "t.tfm", "--out", "d" };
+  auto                           arguments = base;
+  for (const char * a : { "--qa",
+                          "--qa-restarts",
+                          "6",
+                          "--qa-distance",
+                          "7.5",
+                          "--starts",
+                          "2",
+                          "--levels",
+                          "30",
+                          "--fov",
+                          "1",
+                          "--measures",
+                          "mi" })
+  {
+    arguments.push_back(a);
+  }
+  tsallis::CaptureRangeOptions options;
+  ASSERT_TRUE(tsallis::ParseCaptureRangeArguments(arguments, options));
+  EXPECT_TRUE(options.quality.enabled);
+  EXPECT_EQ(options.quality.restarts, 6u);
+  EXPECT_EQ(options.quality.distanceMm, 7.5);
+  EXPECT_EQ(options.quality.maximumDisagreements, 2u);
+  const std::string header = tsallis::CaptureRangeCsvHeader(true);
+  EXPECT_EQ(header.rfind(tsallis::CaptureRangeCsvHeader(false), 0), 0u);
+  EXPECT_NE(header.find(",qa_verdict,"), std::string::npos);
+
+  tsallis::CaptureRangeRow failure;
+  failure.index = 0;
+  failure.measure = "mi";
+  failure.fov = "TF1";
+  failure.fovSpec = "1";
+  failure.level = 30.0;
+  failure.startParameters.assign(6, 0.25);
+  failure.finalParameters.assign(6, 0.5);
+  failure.errorMean = 62.5;
+  failure.hasQa = true;
+  failure.qaVerdict = "suspect";
+  failure.qaSpreadMm = 109.25;
+  failure.qaGap = 0.0435;
+  failure.qaDriftMm = 3.5;
+  failure.qaDisagreements = 4;
+  failure.qaBetter = 3;
+  failure.qaSeconds = 4.75;
+  failure.qaDistancesMm = { 70.5, std::nan(""), 50.25, 109.25 };
+  failure.qaGaps = { 0.01, std::nan(""), -0.5, 0.0435 };
+  tsallis::CaptureRangeRow parsed;
+  ASSERT_TRUE(tsallis::ParseCaptureRangeRow(tsallis::FormatCaptureRangeRow(failure), parsed));
+  EXPECT_TRUE(parsed.hasQa);
+  EXPECT_EQ(parsed.qaVerdict, "suspect");
+  EXPECT_EQ(parsed.qaSpreadMm, 109.25);
+  EXPECT_EQ(parsed.qaDisagreements, 4u);
+  EXPECT_EQ(parsed.qaBetter, 3u);
+  ASSERT_EQ(parsed.qaDistancesMm.size(), 4u);
+  EXPECT_EQ(parsed.qaDistancesMm[0], 70.5);
+  EXPECT_TRUE(std::isnan(parsed.qaDistancesMm[1]));
+  EXPECT_EQ(parsed.qaGaps[2], -0.5);
+  EXPECT_EQ(tsallis::FormatCaptureRangeRow(parsed), tsallis::FormatCaptureRangeRow(failure));
+  // A verdict that is not one is not a row.
+  std::string bad = tsallis::FormatCaptureRangeRow(failure);
+  bad.replace(bad.find(",suspect,"), 9, ",maybe,");
+  EXPECT_FALSE(tsallis::ParseCaptureRangeRow(bad, parsed));
+
+  auto success = failure;
+  success.index = 1;
+  success.start = 1;
+  success.success = true;
+  success.errorMean = 0.3;
+  success.qaVerdict = "pass";
+  const std::string table = tsallis::FormatCaptureRangeTable(options, { failure, success }, 2.0, "t");
+  EXPECT_NE(table.find("1 of 1 failures flagged, 0 of 1 successes flagged"), std::string::npos) << table;
+  EXPECT_NE(table.find("| 1/1, 0/1 |"), std::string::npos) << table;
+  // Without --qa no QA table.
+  failure.hasQa = success.hasQa = false;
+  EXPECT_EQ(tsallis::FormatCaptureRangeTable(options, { failure, success }, 2.0, "t").find("QA verdict"),
+            std::string::npos);
+
+  for (const std::vector<std::string> & extra : std::vector<std::vector<std::string>>{ { "--qa-restarts", "0" },
+                                                                                       { "--qa-perturbation", "0" },
+                                                                                       { "--qa-perturbation", "91" },
+                                                                                       { "--qa-distance", "-1" },
+                                                                                       { "--qa-gap", "nan" },
+                                                                                       { "--qa-disagreements", "65" } })
+  {
+    auto a = base;
+    a.insert(a.end(), extra.begin(), extra.end());
+    tsallis::CaptureRangeOptions o;
+    EXPECT_THROW(tsallis::ParseCaptureRangeArguments(a, o), tsallis::UsageError) << extra[0] << " " << extra[1];
+  }
+}
+
 TEST(TsallisCaptureRange, BadArgumentsAreUsageErrors)
 {
   const std::vector<std::string> base{ "--fixed", "f.nii", "--moving", "m.nii", "--truth", "t.tfm", "--out", "d" };

@@ -199,6 +199,47 @@ TEST(TsallisClinical, ManifestParsesRowsAndResolvesRelativePaths)
   EXPECT_EQ(again[0].modality, "ct");
 }
 
+// --qa: clinical.csv gets four QA columns after the others, read back as written; the Markdown gets a QA table.
+TEST(TsallisClinical, QaColumnsRoundTripAndTheQaTable)
+{
+  tsallis::ClinicalRow row;
+  row.patient = "p1";
+  row.pair = "ct";
+  row.measure = "nmi";
+  row.hasGold = true;
+  row.errors.mean = 0.5;
+  row.hasQa = true;
+  row.qaVerdict = "suspect";
+  row.qaSpreadMm = 12.5;
+  row.qaGap = 0.25;
+  row.qaSeconds = 3.5;
+  const std::string text = tsallis::ClinicalCsvHeader(true) + "\n" + tsallis::FormatClinicalCsvRow(row) + "\n";
+  const auto        rows = tsallis::ParseClinicalCsv(text);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_TRUE(rows[0].hasQa);
+  EXPECT_EQ(rows[0].qaVerdict, "suspect");
+  EXPECT_EQ(rows[0].qaSpreadMm, 12.5);
+  EXPECT_EQ(rows[0].qaGap, 0.25);
+  EXPECT_EQ(rows[0].qaSeconds, 3.5);
+  EXPECT_EQ(tsallis::FormatClinicalCsvRow(rows[0]), tsallis::FormatClinicalCsvRow(row));
+  const std::string md = tsallis::FormatClinicalMarkdown(rows, "");
+  EXPECT_NE(md.find("## QA verdict (--qa)"), std::string::npos);
+  EXPECT_NE(md.find("| p1 | ct | nmi | 0.50 | suspect | 12.50 |"), std::string::npos) << md;
+  // A row without the QA columns under the QA header, or a verdict that is not one, is refused.
+  row.hasQa = false;
+  EXPECT_THROW(tsallis::ParseClinicalCsv(tsallis::ClinicalCsvHeader(true) + "\n" + tsallis::FormatClinicalCsvRow(row)),
+               tsallis::InputError);
+  row.hasQa = true;
+  row.qaVerdict = "maybe";
+  EXPECT_THROW(tsallis::ParseClinicalCsv(tsallis::ClinicalCsvHeader(true) + "\n" + tsallis::FormatClinicalCsvRow(row)),
+               tsallis::InputError);
+  // Without --qa the file is as before: no QA table.
+  row.hasQa = false;
+  const auto plain =
+    tsallis::ParseClinicalCsv(tsallis::ClinicalCsvHeader() + "\n" + tsallis::FormatClinicalCsvRow(row));
+  EXPECT_EQ(tsallis::FormatClinicalMarkdown(plain, "").find("QA verdict"), std::string::npos);
+}
+
 TEST(TsallisClinical, BadManifestsAreRefusedWithTheLine)
 {
   const auto message = [](const std::string & text) {

@@ -561,14 +561,14 @@ ParseDouble(const std::string & text, const std::string & where)
 } // namespace
 
 std::string
-ClinicalCsvHeader()
+ClinicalCsvHeader(bool qa)
 {
   std::string out;
   for (const auto & c : CsvColumns())
   {
     out += (out.empty() ? "" : ",") + c;
   }
-  return out;
+  return out + (qa ? ",qa_verdict,qa_spread_mm,qa_gap,qa_seconds" : "");
 }
 
 std::string
@@ -598,6 +598,13 @@ FormatClinicalCsvRow(const ClinicalRow & r)
   f.push_back(CsvField(r.transform));
   f.push_back(CsvField(r.message));
   f.push_back(CsvField(r.preset));
+  if (r.hasQa)
+  {
+    f.push_back(r.qaVerdict);
+    f.push_back(Number(r.qaSpreadMm));
+    f.push_back(Number(r.qaGap));
+    f.push_back(Number(r.qaSeconds, 2));
+  }
   std::string out;
   for (std::size_t i = 0; i < f.size(); ++i)
   {
@@ -614,6 +621,7 @@ ParseClinicalCsv(const std::string & text, const std::string & sourceName)
   std::vector<ClinicalRow> rows;
   std::size_t              lineNumber = 0;
   bool                     header = false;
+  bool                     qa = false;
   while (std::getline(in, line))
   {
     ++lineNumber;
@@ -624,18 +632,19 @@ ParseClinicalCsv(const std::string & text, const std::string & sourceName)
     const std::string where = sourceName + " line " + std::to_string(lineNumber);
     if (!header)
     {
-      if (Trim(line) != ClinicalCsvHeader())
+      qa = Trim(line) == ClinicalCsvHeader(true);
+      if (!qa && Trim(line) != ClinicalCsvHeader(false))
       {
         throw InputError(where + ": not a clinical table (unexpected header)");
       }
       header = true;
       continue;
     }
-    const auto f = SplitCsvLine(line);
-    if (f.size() != CsvColumns().size())
+    const auto        f = SplitCsvLine(line);
+    const std::size_t columns = CsvColumns().size() + (qa ? 4 : 0);
+    if (f.size() != columns)
     {
-      throw InputError(where + ": expected " + std::to_string(CsvColumns().size()) + " columns, found " +
-                       std::to_string(f.size()));
+      throw InputError(where + ": expected " + std::to_string(columns) + " columns, found " + std::to_string(f.size()));
     }
     ClinicalRow r;
     r.patient = f[0];
@@ -660,6 +669,18 @@ ParseClinicalCsv(const std::string & text, const std::string & sourceName)
     r.transform = f[23];
     r.message = f[24];
     r.preset = f[25];
+    if (qa)
+    {
+      r.hasQa = true;
+      r.qaVerdict = f[26];
+      if (r.qaVerdict != "pass" && r.qaVerdict != "suspect" && r.qaVerdict != "error")
+      {
+        throw InputError(where + ": '" + r.qaVerdict + "' is not a QA verdict");
+      }
+      r.qaSpreadMm = ParseDouble(f[27], where);
+      r.qaGap = ParseDouble(f[28], where);
+      r.qaSeconds = ParseDouble(f[29], where);
+    }
     rows.push_back(r);
   }
   return rows;
@@ -755,6 +776,25 @@ FormatClinicalMarkdown(const std::vector<ClinicalRow> & rows, const std::string 
     os << "| " << s.pair << " | " << s.measure << " | " << s.count << " | " << s.failures << " | "
        << (s.count ? Number(s.meanOfMeans, 2) : "-") << " | " << (s.count ? Number(s.medianOfMedians, 2) : "-") << " | "
        << (s.count ? Number(s.maxOfMax, 2) : "-") << " |\n";
+  }
+  if (std::any_of(rows.begin(), rows.end(), [](const ClinicalRow & r) { return r.hasQa; }))
+  {
+    os << "\n## QA verdict (--qa)\n\n"
+          "The verdict without ground truth: short restarts from the result and from perturbed starts around it "
+          "(spread: the farthest restart end, mm; gap: the best restart's relative value gain).\n\n";
+    os << "| Patient | Pair | Measure | Mean (mm) | QA verdict | Spread (mm) | Gap | QA time (s) |\n";
+    os << "|---|---|---|---:|---|---:|---:|---:|\n";
+    for (const auto & r : rows)
+    {
+      if (!r.hasQa)
+      {
+        continue;
+      }
+      const bool e = r.status == "ok" && r.hasGold;
+      os << "| " << r.patient << " | " << r.pair << " | " << r.measure << " | "
+         << (e ? Number(r.errors.mean, 2) : (r.status == "ok" ? "no gold" : "failed")) << " | " << r.qaVerdict << " | "
+         << Number(r.qaSpreadMm, 2) << " | " << Number(r.qaGap, 4) << " | " << Number(r.qaSeconds, 1) << " |\n";
+    }
   }
   for (const auto & r : rows)
   {
@@ -1002,6 +1042,15 @@ RegisterMeasure(const ClinicalPair & pair, const Gold & gold, const StudyImageTy
                   "," + Json::FormatNumber(-p.value) + "\n";
     }
     WriteTextFile((out / "tracking" / (name + ".csv")).string(), trackCsv);
+    if (settings.quality.enabled)
+    {
+      const auto qa = CheckRegistration<3>(fixed, moving, options, result, settings.quality);
+      row.hasQa = true;
+      row.qaVerdict = qa.verdict;
+      row.qaSpreadMm = qa.spreadMm;
+      row.qaGap = qa.similarityGap;
+      row.qaSeconds = qa.seconds;
+    }
   }
   catch (const itk::ExceptionObject & e)
   {
@@ -1012,6 +1061,11 @@ RegisterMeasure(const ClinicalPair & pair, const Gold & gold, const StudyImageTy
   {
     row.status = "failed";
     row.message = OneLine(e.what());
+  }
+  if (settings.quality.enabled && row.status != "ok")
+  {
+    row.hasQa = true;
+    row.qaVerdict = "error";
   }
   return row;
 }
@@ -1209,11 +1263,12 @@ RunClinicalStudy(const std::vector<ClinicalPair> & pairs, const ClinicalSettings
   record.Set("study", "tsallis clinical 1");
   AddRegistrationRecord(record, settings.registration);
   record.Set("pet_fwhm", Json::FormatNumber(settings.petFWHM));
+  AddQualityCheckRecord(record, settings.quality);
   CheckStudyRecord(
     "tsallis clinical", settings.outputDirectory, (out / "clinical_options.json").string(), record.Dump(2) + "\n");
   StudyRunnerSettings runnerSettings;
   runnerSettings.csvPath = (out / "clinical.csv").string();
-  runnerSettings.csvHeader = ClinicalCsvHeader();
+  runnerSettings.csvHeader = ClinicalCsvHeader(settings.quality.enabled);
   runnerSettings.jobs = settings.jobs;
   runnerSettings.threads = settings.threads; // shared out among the jobs
   runnerSettings.log = settings.log;

@@ -35,6 +35,7 @@
 #include "tsallisCommon.h"
 #include "tsallisFigureLayouts.h"
 #include "tsallisFigures.h"
+#include "tsallisQualityCheck.h"
 #include "tsallisRegistration.h"
 #include "tsallisRire.h"
 
@@ -138,11 +139,18 @@ struct ClinicalRow
   std::string  transform;         ///< written ITK transform (relative)
   std::string  message;           ///< the error, when failed
   std::string  preset{ "paper" }; ///< the registration schedule (paper | fast | custom)
+  /** With --qa: the QA verdict without ground truth (tsallisQualityCheck.h) and its evidence. */
+  bool        hasQa{ false };
+  std::string qaVerdict; ///< pass | suspect | error (the registration failed)
+  double      qaSpreadMm{ 0.0 };
+  double      qaGap{ 0.0 };
+  double      qaSeconds{ 0.0 };
 };
 
-/** The CSV header of clinical.csv. */
+/** The CSV header of clinical.csv (with the QA columns qa_verdict, qa_spread_mm, qa_gap, qa_seconds after the
+ * others when qa). */
 std::string
-ClinicalCsvHeader();
+ClinicalCsvHeader(bool qa = false);
 /** One CSV line (no newline). */
 std::string
 FormatClinicalCsvRow(const ClinicalRow & row);
@@ -175,6 +183,7 @@ struct ClinicalSettings
   std::string              outputDirectory;
   std::vector<std::string> measures{ "ncc", "ecc", "mi", "nmi", "mit:0.9", "nmit:1.1" };
   RegistrationOptions      registration;     ///< metric ignored (one run per measure); progress ignored
+  QualityCheckOptions      quality;          ///< --qa: the QA verdict of every registration
   unsigned int             jobs{ 1 };        ///< pairs registered at once (the threads are shared out among them)
   unsigned int             threads{ 0 };     ///< ITK threads in all (--threads); 0: ITK's global default
   bool                     figures{ true };  ///< tracking charts (needs drawChart)

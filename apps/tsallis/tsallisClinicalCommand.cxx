@@ -125,6 +125,7 @@ AddClinicalOptions(tsallis::ArgumentParser & parser)
   parser.AddOption("jobs", "N", "pairs registered in parallel (ITK threads are shared out)", "1");
   parser.AddOption("threads", "N", "ITK threads in all (default: all cores)");
   tsallis::AddScheduleOptions(parser, "levels");
+  tsallis::AddQualityCheckOptions(parser, false);
   parser.AddOption("bins", "N", "histogram bins per image", "64");
   parser.AddOption("transform", "NAME", "euler | versor | similarity | affine", "euler");
   parser.AddOption("pet-fwhm", "MM", "resolution matching for pet* pairs: MR 1 mm, PET this FWHM (0: off)", "0");
@@ -161,6 +162,7 @@ ReadClinicalSettings(const tsallis::ArgumentParser & parser)
   }
   settings.jobs = static_cast<unsigned int>(parser.GetInt("jobs", 1, 64));
   ReadScheduleOptions(parser, "levels", settings.registration);
+  settings.quality = tsallis::ReadQualityCheckOptions(parser, false);
   settings.registration.bins = static_cast<unsigned int>(parser.GetInt("bins", 2, 4096));
   settings.registration.transform = parser.GetString("transform");
   settings.petFWHM = parser.GetDouble("pet-fwhm", 0.0, 100.0);

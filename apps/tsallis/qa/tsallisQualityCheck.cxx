@@ -53,7 +53,7 @@ AddQualityCheckOptions(ArgumentParser & parser, bool withFailOnSuspect)
                    "result suspect",
                    "0.001");
   parser.AddOption(
-    "qa-disagreements", "N", "N disagreeing restarts make the result suspect by themselves; 0: off", "0");
+    "qa-disagreements", "N", "N disagreeing restarts make the result suspect by themselves; 0: off", "2");
 }
 
 QualityCheckOptions

@@ -40,7 +40,7 @@ struct QualityCheckOptions
   double       rotationDegrees{ 15.0 };
   double       distanceMm{ 10.0 };
   double       gapThreshold{ 0.001 };
-  unsigned int maximumDisagreements{ 0 };
+  unsigned int maximumDisagreements{ 2 };
 };
 
 /** The verdict and its evidence. */
