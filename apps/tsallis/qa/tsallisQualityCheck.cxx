@@ -22,6 +22,7 @@
 
 #include "itkImageRegion.h"
 #include "itkRegistrationQualityCheck.h"
+#include "itkResampleToCubicVoxelsImageFilter.h"
 
 #include <algorithm>
 #include <cmath>
@@ -113,7 +114,11 @@ RegistrationOptions
 QualityCheckRestartOptions(const RegistrationOptions & options, const RegistrationResult & result)
 {
   RegistrationOptions r = options;
-  r.levels = { result.levels.empty() ? options.levels.front() : result.levels.front().samplingResolution };
+  // The registration's first level, at most 4 mm: restarts from 15 mm and 15 degrees at the paper preset's 6 mm
+  // level often stop in other optima even from the truth (the colin-rire phantom, seed 1: 2 and 3 of 4 restarts
+  // more than 10 mm away for CT and PET), at 4 mm (the fast preset's first level) they come back.
+  const double first = result.levels.empty() ? options.levels.front() : result.levels.front().samplingResolution;
+  r.levels = { std::min(first, QualityCheckMaximumLevel) };
   r.levelsFromPreset = false;
   r.finalStepDivisor = 2.0;
   r.finalRefinementDivisor = 0.0;
@@ -171,8 +176,32 @@ CheckRegistration(const itk::Image<float, VDimension> * fixed, const itk::Image<
   }
   (void)moving;
   const RegistrationOptions restartOptions = QualityCheckRestartOptions(options, result);
-  std::size_t               evaluations = 0;
-  auto                      qa = CheckType::New();
+  // Voxels finer than half the restart level are resampled once (anti-aliased) to half of it: every restart then
+  // smooths and samples the smaller images (the fast preset's 2 mm voxels are kept as they are).
+  typename ImageType::ConstPointer restartFixed = preprocessedFixed;
+  typename ImageType::ConstPointer restartMoving = preprocessedMoving;
+  const double                     voxel = restartOptions.levels.front() / 2.0;
+  auto                             finest = [](const ImageType * image) {
+    double s = image->GetSpacing()[0];
+    for (unsigned int d = 1; d < VDimension; ++d)
+    {
+      s = std::min(s, static_cast<double>(image->GetSpacing()[d]));
+    }
+    return s;
+  };
+  if (finest(preprocessedFixed) < voxel - 1e-9 || finest(preprocessedMoving) < voxel - 1e-9)
+  {
+    for (auto * image : { &restartFixed, &restartMoving })
+    {
+      auto resample = itk::ResampleToCubicVoxelsImageFilter<ImageType>::New();
+      resample->SetInput(*image);
+      resample->SetVoxelSize(voxel);
+      resample->Update();
+      *image = resample->GetOutput();
+    }
+  }
+  std::size_t evaluations = 0;
+  auto        qa = CheckType::New();
   qa->SetPoints(corners);
   qa->SetCenter(centre);
   qa->SetNumberOfRestarts(check.restarts);
@@ -182,7 +211,7 @@ CheckRegistration(const itk::Image<float, VDimension> * fixed, const itk::Image<
   qa->SetGapThreshold(check.gapThreshold);
   qa->SetMaximumDisagreements(check.maximumDisagreements);
   qa->SetRestartFunction([&](const TransformType * start) {
-    const auto r = RegisterImages<VDimension>(preprocessedFixed, preprocessedMoving, restartOptions, start);
+    const auto r = RegisterImages<VDimension>(restartFixed, restartMoving, restartOptions, start);
     evaluations += r.metricEvaluations;
     typename CheckType::RestartEnd end;
     end.transform = dynamic_cast<const TransformType *>(r.transform.GetPointer());

@@ -84,7 +84,11 @@ VerifyQualityCheckOptions(const QualityCheckOptions & options);
 void
 AddQualityCheckRecord(Json & record, const QualityCheckOptions & options);
 
-/** The restart options: those of the registration, on its first level only, ending at half that level (the step at
+/** The coarsest level the restarts climb at (mm). */
+constexpr double QualityCheckMaximumLevel = 4.0;
+
+/** The restart options: those of the registration, on its first level (at most QualityCheckMaximumLevel) only,
+ * ending at half that level (the step at
  * which the schedule's first level ends when it has a second), no parabolic refinement, nearest-bin histograms, no
  * progress callbacks, and no pre-processing: the restarts run on the registration's pre-processed images
  * (RegistrationResult::preprocessedFixed, preprocessedMoving), so that they climb the landscape of its first level. */
