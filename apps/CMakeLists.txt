@@ -31,6 +31,7 @@ add_library(TsallisTool STATIC
   tsallis/tsallisArguments.cxx
   tsallis/tsallisErrors.cxx
   tsallis/tsallisFiles.cxx
+  tsallis/tsallisDicomChecks.cxx
   tsallis/tsallisImageIO.cxx
   tsallis/tsallisPictureChecks.cxx
   tsallis/tsallisJson.cxx

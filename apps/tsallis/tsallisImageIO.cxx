@@ -2,6 +2,7 @@
  *  Images of the tsallis tool. See tsallisImageIO.h.
  *=========================================================================*/
 #include "tsallisImageIO.h"
+#include "tsallisDicomChecks.h"
 #include "tsallisFiles.h"
 #include "tsallisPictureChecks.h"
 #include "tsallisRegistration.h"
@@ -464,6 +465,21 @@ CheckFileBeforeReading(const std::string & path)
   {
     throw InputError("cannot read image '" + path + "': the file is empty (0 bytes)");
   }
+  // ITK's factory asks GDCM (GDCMImageIO::CanReadFile) about every file that looks like DICOM, whatever its name,
+  // before any reader is chosen.
+  if (LooksLikeDicom(path))
+  {
+    try
+    {
+      CheckDicomStructure(path);
+    }
+    catch (const DicomStructureError & e)
+    {
+      throw InputError("cannot read image '" + path +
+                       "': " + (e.PixelDataTruncated() ? "the file is truncated: " : "its DICOM data are corrupt: ") +
+                       e.what());
+    }
+  }
   const std::string lower = LowerCase(path);
   if (EndsWith(lower, ".mha") || EndsWith(lower, ".mhd"))
   {
@@ -769,6 +785,40 @@ private:
   const bool         m_PreviousFlag;
 };
 
+/** GDCM reads every file of a series directory (gdcm::Directory, GDCMSeriesFileNames, gdcm::Scanner), whatever it
+ * holds: each must be a DICOM file whose data elements CheckDicomStructure walks without finding a problem (an empty
+ * file is left to GDCM). A slice whose pixel data end early gets the message CheckDicomSlices gives it. */
+void
+CheckDicomDirectoryFiles(const std::string & path)
+{
+  std::error_code ec;
+  for (const auto & entry : fs::directory_iterator(path, ec))
+  {
+    const std::string file = entry.path().string();
+    if (!entry.is_regular_file(ec) || fs::file_size(entry.path(), ec) == 0)
+    {
+      continue;
+    }
+    if (!LooksLikeDicom(file))
+    {
+      throw InputError("cannot read image '" + path + "': its file '" + file +
+                       "' is not a DICOM file (neither 'DICM' at byte 128 nor a first data element of group 0002 or "
+                       "0008), and GDCM would parse it as one; a DICOM series directory may hold only DICOM files");
+    }
+    try
+    {
+      CheckDicomStructure(file);
+    }
+    catch (const DicomStructureError & e)
+    {
+      throw InputError("cannot read image '" + path + "': its slice '" + file + "' is truncated or corrupt (" +
+                       (e.PixelDataTruncated() ? std::string("its pixel data stop before the end its header gives")
+                                               : std::string(e.what())) +
+                       ")");
+    }
+  }
+}
+
 /** Names the slice of a series that GDCM cannot read, or whose pixel data stop early: each slice is read again with
  * GDCM's warnings on. Only called once reading the series failed or warned, so a good series is read once. */
 void
@@ -941,6 +991,7 @@ ReadImageInformation(const std::string & path)
     std::string               file = path;
     if (fs::is_directory(path, ec))
     {
+      CheckDicomDirectoryFiles(path);
       info.dicomFiles = DicomSeriesFiles(path);
       CheckDicomSeriesGeometry(path, info.dicomFiles);
       info.isDicomSeries = true;

@@ -1,0 +1,443 @@
+/*=========================================================================
+ *  A bounded walk of a DICOM file's data elements. See tsallisDicomChecks.h.
+ *=========================================================================*/
+#include "tsallisDicomChecks.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+namespace tsallis
+{
+namespace
+{
+constexpr std::uint32_t undefinedLength = 0xFFFFFFFFu;
+
+struct Syntax
+{
+  bool explicitVR{ true };
+  bool bigEndian{ false };
+};
+
+constexpr Syntax explicitLittle{ true, false };
+constexpr Syntax implicitLittle{ false, false };
+
+std::string
+TagText(std::uint16_t group, std::uint16_t element)
+{
+  char text[16];
+  std::snprintf(text, sizeof(text), "(%04X,%04X)", group, element);
+  return text;
+}
+
+bool
+IsVR(const std::string & vr)
+{
+  static const std::set<std::string> vrs = { "AE", "AS", "AT", "CS", "DA", "DS", "DT", "FL", "FD", "IS", "LO", "LT",
+                                             "OB", "OD", "OF", "OL", "OV", "OW", "PN", "SH", "SL", "SQ", "SS", "ST",
+                                             "SV", "TM", "UC", "UI", "UL", "UN", "UR", "US", "UT", "UV" };
+  return vrs.count(vr) > 0;
+}
+
+/** The VRs whose explicit length field has 4 bytes (after 2 reserved ones). */
+bool
+HasLongLength(const std::string & vr)
+{
+  static const std::set<std::string> vrs = { "OB", "OD", "OF", "OL", "OV", "OW", "SQ",
+                                             "SV", "UC", "UN", "UR", "UT", "UV" };
+  return vrs.count(vr) > 0;
+}
+
+class DicomWalk
+{
+public:
+  explicit DicomWalk(const std::string & path)
+    : m_In(path, std::ios::binary)
+  {
+    std::error_code ec;
+    m_Size = std::filesystem::file_size(path, ec);
+    if (ec || !m_In)
+    {
+      throw DicomStructureError("the file cannot be opened", false);
+    }
+  }
+
+  void
+  Run()
+  {
+    std::uint64_t position = 0;
+    bool          meta = false;
+    if (m_Size >= 132 && Bytes(128, 4) == "DICM")
+    {
+      position = 132;
+      meta = true;
+      m_MaximumDepth = maximumDicomSequenceDepth;
+    }
+    else if (m_Size >= 4 && Bytes(0, 4) == "DICM")
+    {
+      throw DicomStructureError("it starts with 'DICM' but has no 128-byte preamble before it", false);
+    }
+    else if (m_Size >= 2 && U16(0, explicitLittle) == 0x0002)
+    {
+      meta = true; // file meta information without a preamble
+    }
+    Syntax syntax = implicitLittle;
+    if (meta)
+    {
+      position = Walk(position, m_Size, explicitLittle, 0, Mode::MetaGroup);
+      if (m_TransferSyntax.empty())
+      {
+        throw DicomStructureError("its file meta information (group 0002) gives no transfer syntax UID (0002,0010)",
+                                  false);
+      }
+      syntax = SyntaxOf(m_TransferSyntax);
+    }
+    else
+    {
+      // GDCM guesses the encoding of a data set without file meta information from its first element (and asserts on
+      // most other first groups): group 0008, explicit VR when a VR follows the tag.
+      if (m_Size < 8 || U16(0, explicitLittle) != 0x0008)
+      {
+        throw DicomStructureError("it has no DICOM preamble and file meta information, and its first data element is "
+                                  "not of group 0008",
+                                  false);
+      }
+      syntax.explicitVR = IsVR(Bytes(4, 2));
+    }
+    Walk(position, m_Size, syntax, 0, Mode::ToEnd);
+  }
+
+private:
+  enum class Mode
+  {
+    MetaGroup,       ///< the elements of group 0002 from position on
+    ToEnd,           ///< up to the end (of the file, an item of defined length)
+    ToItemDelimiter, ///< an item of undefined length
+  };
+
+  std::string
+  Bytes(std::uint64_t offset, std::size_t count)
+  {
+    std::string bytes(count, '\0');
+    m_In.clear();
+    m_In.seekg(static_cast<std::streamoff>(offset));
+    m_In.read(bytes.data(), static_cast<std::streamsize>(count));
+    bytes.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, m_In.gcount())));
+    return bytes;
+  }
+
+  std::uint32_t
+  Unsigned(std::uint64_t offset, std::size_t count, const Syntax & syntax)
+  {
+    const std::string bytes = Bytes(offset, count);
+    if (bytes.size() != count)
+    {
+      throw DicomStructureError("the file cannot be read at byte " + std::to_string(offset), false);
+    }
+    std::uint32_t value = 0;
+    for (std::size_t i = 0; i < count; ++i)
+    {
+      const auto byte =
+        static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[syntax.bigEndian ? i : count - 1 - i]));
+      value = (value << 8) | byte;
+    }
+    return value;
+  }
+  std::uint16_t
+  U16(std::uint64_t offset, const Syntax & syntax)
+  {
+    return static_cast<std::uint16_t>(Unsigned(offset, 2, syntax));
+  }
+  std::uint32_t
+  U32(std::uint64_t offset, const Syntax & syntax)
+  {
+    return Unsigned(offset, 4, syntax);
+  }
+
+  static Syntax
+  SyntaxOf(const std::string & uid)
+  {
+    if (uid == "1.2.840.10008.1.2")
+    {
+      return implicitLittle;
+    }
+    if (uid == "1.2.840.10008.1.2.2")
+    {
+      return { true, true };
+    }
+    if (uid == "1.2.840.10008.1.2.1.99")
+    {
+      throw DicomStructureError("its data set is deflated (transfer syntax 1.2.840.10008.1.2.1.99), which the tool "
+                                "does not read",
+                                false);
+    }
+    // Explicit VR little endian, and the encapsulated (compressed) syntaxes: JPEG, JPEG-LS, JPEG 2000, RLE, MPEG.
+    if (uid == "1.2.840.10008.1.2.1" || uid.rfind("1.2.840.10008.1.2.4.", 0) == 0 || uid == "1.2.840.10008.1.2.5")
+    {
+      return explicitLittle;
+    }
+    throw DicomStructureError("its transfer syntax UID '" + uid + "' (0002,0010) is not a standard one", false);
+  }
+
+  [[noreturn]] void
+  PastTheEnd(const std::string & what, std::uint64_t length, std::uint64_t limit, bool pixelData)
+  {
+    const bool inFile = limit == m_Size;
+    throw DicomStructureError(what + " gives a length of " + std::to_string(length) + " bytes, past the end of " +
+                                (inFile ? "the file (" + std::to_string(m_Size) + " bytes)"
+                                        : "the item or sequence holding it (byte " + std::to_string(limit) + ")"),
+                              pixelData && inFile);
+  }
+
+  void
+  Count(std::uint64_t position)
+  {
+    if (++m_Elements > maximumDicomDataElements)
+    {
+      throw DicomStructureError("it holds more than " + std::to_string(maximumDicomDataElements) +
+                                  " data elements (at byte " + std::to_string(position) + ")",
+                                false);
+    }
+  }
+
+  /** The data elements from position up to limit (see Mode); returns the position after the last one read. */
+  std::uint64_t
+  Walk(std::uint64_t position, std::uint64_t limit, const Syntax & syntax, unsigned int depth, Mode mode)
+  {
+    const std::uint64_t start = position;
+    while (position < limit || mode == Mode::ToItemDelimiter)
+    {
+      if (limit - position < 8)
+      {
+        if (mode == Mode::ToItemDelimiter)
+        {
+          throw DicomStructureError("its item at byte " + std::to_string(start - 8) +
+                                      " has no item delimiter (FFFE,E00D) before the end of " +
+                                      (limit == m_Size ? "the file" : "the sequence holding it"),
+                                    false);
+        }
+        throw DicomStructureError("it ends inside the header of a data element at byte " + std::to_string(position),
+                                  false);
+      }
+      const Syntax  elementSyntax = mode == Mode::MetaGroup ? explicitLittle : syntax;
+      std::uint16_t group = U16(position, elementSyntax);
+      if (mode == Mode::MetaGroup && group != 0x0002)
+      {
+        return position;
+      }
+      const std::uint16_t element = U16(position + 2, elementSyntax);
+      const std::string   tag = TagText(group, element);
+      if (group == 0xFFFE)
+      {
+        if (element == 0xE00D && mode == Mode::ToItemDelimiter)
+        {
+          Count(position);
+          return position + 8;
+        }
+        throw DicomStructureError("it has an item or delimiter tag " + tag + " at byte " + std::to_string(position) +
+                                    " where a data element is expected",
+                                  false);
+      }
+      std::string   vr;
+      std::uint64_t header = 8;
+      std::uint32_t length = 0;
+      if (elementSyntax.explicitVR)
+      {
+        vr = Bytes(position + 4, 2);
+        if (!IsVR(vr))
+        {
+          throw DicomStructureError("its data element " + tag + " at byte " + std::to_string(position) +
+                                      " has no valid value representation (explicit VR expected)",
+                                    false);
+        }
+        if (HasLongLength(vr))
+        {
+          if (limit - position < 12)
+          {
+            throw DicomStructureError("it ends inside the header of a data element at byte " + std::to_string(position),
+                                      false);
+          }
+          header = 12;
+          length = U32(position + 8, elementSyntax);
+        }
+        else
+        {
+          length = U16(position + 6, elementSyntax);
+        }
+      }
+      else
+      {
+        length = U32(position + 4, elementSyntax);
+      }
+      Count(position);
+      const std::string what =
+        "its data element " + tag + (vr.empty() ? "" : " (" + vr + ")") + " at byte " + std::to_string(position);
+      const std::uint64_t value = position + header;
+      const bool          pixelData = group == 0x7FE0 && element == 0x0010;
+      if (length == undefinedLength)
+      {
+        if (pixelData && (vr.empty() || vr == "OB" || vr == "OW"))
+        {
+          position = Fragments(value, limit, what);
+        }
+        else if (vr.empty() || vr == "SQ" || vr == "UN")
+        {
+          // A UN element of undefined length holds an implicit VR little endian sequence (DICOM CP 246).
+          position = Sequence(value, limit, false, vr == "UN" ? implicitLittle : syntax, depth + 1, what);
+        }
+        else
+        {
+          throw DicomStructureError(what + " has an undefined length, which only a sequence, a UN element or "
+                                           "encapsulated pixel data may have",
+                                    false);
+        }
+        continue;
+      }
+      if (length > limit - value)
+      {
+        PastTheEnd(what, length, limit, pixelData);
+      }
+      if (vr == "SQ")
+      {
+        Sequence(value, value + length, true, syntax, depth + 1, what);
+      }
+      else if ((vr.empty() || vr == "UN") && !pixelData && length >= 8 && U16(value, syntax) == 0xFFFE &&
+               U16(value + 2, syntax) == 0xE000)
+      {
+        // GDCM reads an implicit VR (or UN) value that starts with an item as a sequence.
+        Sequence(value, value + length, true, vr == "UN" ? implicitLittle : syntax, depth + 1, what);
+      }
+      if (group == 0x0002 && element == 0x0010)
+      {
+        m_TransferSyntax = Bytes(value, std::min<std::uint32_t>(length, 64));
+        while (!m_TransferSyntax.empty() && (m_TransferSyntax.back() == '\0' || m_TransferSyntax.back() == ' '))
+        {
+          m_TransferSyntax.pop_back();
+        }
+      }
+      position = value + length;
+    }
+    return position;
+  }
+
+  /** The items of a sequence starting at position: up to limit when defined, else up to its delimiter. */
+  std::uint64_t
+  Sequence(std::uint64_t position, std::uint64_t limit, bool defined, const Syntax & syntax, unsigned int depth,
+           const std::string & owner)
+  {
+    if (depth > m_MaximumDepth)
+    {
+      throw DicomStructureError("its sequences are nested more than " + std::to_string(m_MaximumDepth) + " deep" +
+                                  (m_MaximumDepth < maximumDicomSequenceDepth ? " in a file without a preamble" : "") +
+                                  " (" + owner.substr(4) + ")",
+                                false);
+    }
+    while (!defined || position < limit)
+    {
+      if (limit - position < 8)
+      {
+        throw DicomStructureError(owner + " (a sequence) " +
+                                    (defined ? "ends inside the header of an item"
+                                             : "has no sequence delimiter (FFFE,E0DD) before the end of " +
+                                                 std::string(limit == m_Size ? "the file" : "the item holding it")),
+                                  false);
+      }
+      const std::uint16_t group = U16(position, syntax);
+      const std::uint16_t element = U16(position + 2, syntax);
+      const std::uint32_t length = U32(position + 4, syntax);
+      Count(position);
+      if (group == 0xFFFE && element == 0xE0DD && !defined)
+      {
+        return position + 8;
+      }
+      if (group != 0xFFFE || element != 0xE000)
+      {
+        throw DicomStructureError(owner + " (a sequence) holds " + TagText(group, element) + " at byte " +
+                                    std::to_string(position) + " where an item (FFFE,E000) is expected",
+                                  false);
+      }
+      const std::uint64_t value = position + 8;
+      if (length == undefinedLength)
+      {
+        position = Walk(value, limit, syntax, depth, Mode::ToItemDelimiter);
+        continue;
+      }
+      if (length > limit - value)
+      {
+        PastTheEnd("its item at byte " + std::to_string(position), length, limit, false);
+      }
+      Walk(value, value + length, syntax, depth, Mode::ToEnd);
+      position = value + length;
+    }
+    return position;
+  }
+
+  /** The fragments of encapsulated pixel data (items of defined length) up to the sequence delimiter. */
+  std::uint64_t
+  Fragments(std::uint64_t position, std::uint64_t limit, const std::string & owner)
+  {
+    const Syntax syntax = explicitLittle;
+    while (true)
+    {
+      if (limit - position < 8)
+      {
+        throw DicomStructureError(owner + " (encapsulated pixel data) has no sequence delimiter (FFFE,E0DD) before "
+                                          "the end of the file",
+                                  limit == m_Size);
+      }
+      const std::uint16_t group = U16(position, syntax);
+      const std::uint16_t element = U16(position + 2, syntax);
+      const std::uint32_t length = U32(position + 4, syntax);
+      Count(position);
+      if (group == 0xFFFE && element == 0xE0DD)
+      {
+        return position + 8;
+      }
+      if (group != 0xFFFE || element != 0xE000 || length == undefinedLength)
+      {
+        throw DicomStructureError(owner + " (encapsulated pixel data) holds " + TagText(group, element) + " at byte " +
+                                    std::to_string(position) +
+                                    " where a fragment (FFFE,E000) of defined length is expected",
+                                  false);
+      }
+      if (length > limit - (position + 8))
+      {
+        PastTheEnd("its pixel data fragment at byte " + std::to_string(position), length, limit, true);
+      }
+      position += 8 + std::uint64_t{ length };
+    }
+  }
+
+  std::ifstream  m_In;
+  std::uintmax_t m_Size{ 0 };
+  std::uint64_t  m_Elements{ 0 };
+  unsigned int   m_MaximumDepth{ maximumDicomSequenceDepthWithoutPreamble };
+  std::string    m_TransferSyntax;
+};
+} // namespace
+
+bool
+LooksLikeDicom(const std::string & path)
+{
+  std::ifstream in(path, std::ios::binary);
+  char          bytes[132] = {};
+  in.read(bytes, sizeof(bytes));
+  const auto read = static_cast<std::size_t>(in.gcount());
+  if ((read >= 4 && std::string(bytes, 4) == "DICM") || (read >= 132 && std::string(bytes + 128, 4) == "DICM"))
+  {
+    return true;
+  }
+  // ITK's heuristic for a file without a preamble reads on only while the first group is 0002 or 0008: a superset.
+  const unsigned int group =
+    read >= 2 ? static_cast<unsigned char>(bytes[0]) | (static_cast<unsigned char>(bytes[1]) << 8) : 0;
+  return group == 0x0002 || group == 0x0008;
+}
+
+void
+CheckDicomStructure(const std::string & path)
+{
+  DicomWalk(path).Run();
+}
+
+} // namespace tsallis
