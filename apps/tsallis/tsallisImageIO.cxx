@@ -35,6 +35,7 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <regex>
 #include <set>
@@ -219,25 +220,65 @@ Words(const std::string & text)
   return words;
 }
 
-/** The text header of a MetaImage (.mha, .mhd): every line up to ElementDataFile is a field "Key = value" (or
- * "Key: value") with a key shorter than 255 characters, every numeric field holds finite numbers, and a detached data
- * file (ElementDataFile other than LOCAL, LIST or a file pattern) must exist. MetaIO (ITK 5.2) reads a key up to '=',
- * ':' or the end of the line, and copies an unknown key into a 255-character buffer: a longer one (a line of binary
- * bytes, or the data of a header whose ElementDataFile was taken as the value of a line without '=') overflowed it
- * and the process was aborted (found by the image-mha fuzz harness). */
+/** The text header of a MetaImage (.mha, .mhd), checked as MetaIO (ITK 5.2) will parse it: every line up to
+ * ElementDataFile is a field "Key = value" (or "Key: value") of one word, given once, on a line of fewer than 255
+ * characters without control characters; every numeric field holds as many finite numbers as MetaIO reads for it
+ * (one; NDims for a per-axis field, NDims^2 for a matrix, 4 for Color), after NDims; ElementDataFile names LOCAL or
+ * one data file that exists (not a list or a pattern of files). MetaIO copies an unknown key into a 255-character
+ * buffer with strcpy: a longer one (a line of binary bytes, or the data of a header whose ElementDataFile it did not
+ * recognise) overflowed it and the process was aborted; it reads the missing numbers of an array from the next lines
+ * and then reads on from a failed stream; and it reads the files of a list or pattern without checks (found by the
+ * image-mha fuzz harness). */
 void
 CheckMetaImageHeader(const std::string & path)
 {
-  static const char *  numericFields[] = { "NDims",    "DimSize",     "ElementSpacing",   "ElementSize",
-                                           "Offset",   "Position",    "Origin",           "TransformMatrix",
-                                           "Rotation", "Orientation", "CenterOfRotation", "ElementNumberOfChannels" };
-  std::ifstream        in(path, std::ios::binary);
-  std::string          line;
-  constexpr int        maximumHeaderLines = 200;
-  std::error_code      ec;
-  const std::uintmax_t fileBytes = fs::file_size(path, ec);
-  std::string          compressedDataSize;
-  bool                 compressed = false;
+  // The numeric fields of MetaObject and MetaImage (their M_SetupReadFields) and the count of numbers MetaIO reads.
+  enum class Count
+  {
+    One,
+    PerAxis,
+    Matrix,
+    Four
+  };
+  static const std::map<std::string, Count> numericFields = {
+    { "NDims", Count::One },
+    { "DimSize", Count::PerAxis },
+    { "ElementSpacing", Count::PerAxis },
+    { "ElementSize", Count::PerAxis },
+    { "Offset", Count::PerAxis },
+    { "Position", Count::PerAxis },
+    { "Origin", Count::PerAxis },
+    { "CenterOfRotation", Count::PerAxis },
+    { "ImagePosition", Count::PerAxis },
+    { "SequenceID", Count::PerAxis },
+    { "TransformMatrix", Count::Matrix },
+    { "Rotation", Count::Matrix },
+    { "Orientation", Count::Matrix },
+    { "Color", Count::Four },
+    { "ElementNumberOfChannels", Count::One },
+    { "HeaderSize", Count::One },
+    { "CompressedDataSize", Count::One },
+    { "ElementMin", Count::One },
+    { "ElementMax", Count::One },
+    { "ElementNBits", Count::One },
+    { "ElementToIntensityFunctionOffset", Count::One },
+    { "ElementToIntensityFunctionSlope", Count::One },
+    { "ID", Count::One },
+    { "ParentID", Count::One },
+  };
+  std::ifstream         in(path, std::ios::binary);
+  std::string           line;
+  constexpr int         maximumHeaderLines = 200;
+  std::error_code       ec;
+  const std::uintmax_t  fileBytes = fs::file_size(path, ec);
+  std::string           compressedDataSize;
+  std::string           headerSize;
+  bool                  compressed = false;
+  std::size_t           dimensions = 0;
+  std::set<std::string> seen;
+  const auto            refuse = [&path](int lineNumber, const std::string & problem) {
+    throw InputError("cannot read image '" + path + "': its header line " + std::to_string(lineNumber) + " " + problem);
+  };
   // MetaIO copies string values into buffers of 255 characters (a longer ObjectType overflowed one: found by the
   // image-mha fuzz harness).
   const auto nextLine = [&in](std::string & text) {
@@ -253,62 +294,101 @@ CheckMetaImageHeader(const std::string & path)
   };
   for (int lines = 0; lines < maximumHeaderLines && nextLine(line); ++lines)
   {
+    const int number = lines + 1;
     if (line.find('\r') != std::string::npos)
     {
       // MetaIO ends a field's name at a carriage return but its value only at a newline.
-      throw InputError("cannot read image '" + path + "': its header line " + std::to_string(lines + 1) +
-                       " holds a carriage return");
+      refuse(number, "holds a carriage return");
+    }
+    const auto control =
+      std::find_if(line.begin(), line.end(), [](unsigned char c) { return (c < 0x20 && c != '\t') || c == 0x7f; });
+    if (control != line.end())
+    {
+      // A NUL ends a name for MetaIO's strcmp, not for this check: either could take a field for another.
+      refuse(number, "holds a control character (byte " + std::to_string(static_cast<unsigned char>(*control)) + ")");
     }
     if (line.size() >= 255)
     {
-      throw InputError("cannot read image '" + path + "': its header line " + std::to_string(lines + 1) + " has " +
-                       std::to_string(line.size()) + " characters; MetaImage reads at most 254");
+      refuse(number, "has " + std::to_string(line.size()) + " characters; MetaImage reads at most 254");
     }
     const auto equals = line.find_first_of("=:");
     if (equals == std::string::npos)
     {
       if (!Words(line).empty())
       {
-        throw InputError("cannot read image '" + path + "': its header line " + std::to_string(lines + 1) +
-                         " is not a field 'Key = value'");
+        refuse(number, "is not a field 'Key = value'");
       }
       continue;
     }
     const auto        words = Words(line.substr(0, equals));
     const std::string key = words.empty() ? std::string() : words.front();
     const std::string value = line.substr(equals + 1);
-    if (key.empty() || line.substr(0, equals).size() >= 255)
+    const auto        values = Words(value);
+    if (key.empty())
     {
-      throw InputError("cannot read image '" + path + "': its header line " + std::to_string(lines + 1) +
-                       (key.empty() ? " has no field name" : " has a field name of 255 characters or more"));
+      refuse(number, "has no field name");
+    }
+    if (words.size() > 1)
+    {
+      // MetaIO takes the whole "ElementDataFile x" as an unknown field's name, and reads the data as header lines.
+      refuse(number,
+             "has a field name of more than one word ('" + words.front() + " " + words[1] +
+               (words.size() > 2 ? " ..." : "") + "')");
+    }
+    if (!seen.insert(key).second)
+    {
+      refuse(number, "gives the field " + key + " a second time");
     }
     if (key == "ElementDataFile")
     {
-      const auto data = Words(value);
-      const bool detached = data.size() == 1 && data[0] != "LOCAL" && data[0] != "Local" && data[0] != "local" &&
-                            data[0] != "LIST" && data[0].find('%') == std::string::npos;
-      if (detached && !fs::exists(fs::path(path).parent_path() / data[0], ec))
+      std::string name = value;
+      name.erase(0, std::min(name.size(), name.find_first_not_of(" \t")));
+      name.erase(name.find_last_not_of(" \t") + 1);
+      const bool local = name == "LOCAL" || name == "Local" || name == "local";
+      if (name.empty())
       {
-        throw InputError("cannot read image '" + path + "': its data file '" + data[0] +
+        refuse(number, "gives ElementDataFile no value");
+      }
+      if (name.rfind("LIST", 0) == 0 || name.find('%') != std::string::npos)
+      {
+        // MetaIO formats a pattern with the user's format string (%s crashed it) and divides by its step (0).
+        throw InputError("cannot read image '" + path + "': its header field ElementDataFile = " + name +
+                         " names a list or a numbered pattern of data files, which the tool does not read; put the "
+                         "data in one file");
+      }
+      const fs::path dataFile = fs::path(path).parent_path() / name;
+      if (!local && !fs::is_regular_file(dataFile, ec))
+      {
+        throw InputError("cannot read image '" + path + "': its data file '" + name +
                          "' (ElementDataFile) does not exist");
       }
+      const std::uintmax_t dataBytes = local ? fileBytes : fs::file_size(dataFile, ec);
       // MetaIO allocates CompressedDataSize bytes before it reads the compressed data: at most the data file's size.
-      const bool local = data.size() == 1 && (data[0] == "LOCAL" || data[0] == "Local" || data[0] == "local");
-      if (compressed && compressedDataSize.empty() && local)
+      // Without it (or with 0) it takes the size from the file's position, which is 2^64 - 1 once a seek failed (found
+      // by the fuzz harness).
+      if (compressed && local && compressedDataSize.empty())
       {
-        // Without it MetaIO takes the size from a failed file position: 2^63 - 1 bytes (found by the fuzz harness).
         throw InputError("cannot read image '" + path +
                          "': its header says CompressedData = True but gives no CompressedDataSize");
       }
-      if (!compressedDataSize.empty() && (local || detached))
+      if (!compressedDataSize.empty() &&
+          !IsWholeNumber(Words(compressedDataSize).front(), 1.0, static_cast<double>(dataBytes)))
       {
-        const std::uintmax_t bytes = local ? fileBytes : fs::file_size(fs::path(path).parent_path() / data[0], ec);
-        const auto           numbers = Words(compressedDataSize);
-        if (numbers.size() != 1 || !IsWholeNumber(numbers[0], 0.0, static_cast<double>(bytes)))
+        throw InputError("cannot read image '" + path +
+                         "': its header field CompressedDataSize =" + compressedDataSize +
+                         " is not a whole number of bytes from 1 up to its data file's " + std::to_string(dataBytes));
+      }
+      // HeaderSize: where the data start in the data file; -1, at its end (MetaIO seeks back by the uncompressed size,
+      // which fails for compressed data).
+      if (!headerSize.empty())
+      {
+        const std::string bytes = Words(headerSize).front();
+        if (!IsWholeNumber(bytes, -1.0, static_cast<double>(dataBytes)) || (compressed && bytes == "-1"))
         {
-          throw InputError("cannot read image '" + path +
-                           "': its header field CompressedDataSize =" + compressedDataSize +
-                           " is not a whole number of bytes up to its data file's " + std::to_string(bytes));
+          throw InputError("cannot read image '" + path + "': its header field HeaderSize =" + headerSize +
+                           " is not -1 (uncompressed data at the end of the file) or a whole number of bytes up to "
+                           "its data file's " +
+                           std::to_string(dataBytes));
         }
       }
       return; // the data follow
@@ -317,9 +397,22 @@ CheckMetaImageHeader(const std::string & path)
     {
       compressedDataSize = value;
     }
-    if (key == "CompressedData")
+    if (key == "HeaderSize")
     {
-      compressed = !Words(value).empty() && (Words(value)[0] == "True" || Words(value)[0] == "true");
+      headerSize = value;
+    }
+    if (key == "CompressedData" || key == "BinaryData")
+    {
+      // MetaIO takes a value that starts with T, t or 1 as true.
+      if (values.size() != 1)
+      {
+        throw InputError("cannot read image '" + path + "': its header field " + key + " =" + value +
+                         " is not True or False");
+      }
+      if (key == "CompressedData")
+      {
+        compressed = values[0][0] == 'T' || values[0][0] == 't' || values[0][0] == '1';
+      }
     }
     if (key == "ElementType")
     {
@@ -327,52 +420,79 @@ CheckMetaImageHeader(const std::string & path)
       static const std::set<std::string> types = { "MET_CHAR",      "MET_UCHAR",      "MET_SHORT", "MET_USHORT",
                                                    "MET_INT",       "MET_UINT",       "MET_LONG",  "MET_ULONG",
                                                    "MET_LONG_LONG", "MET_ULONG_LONG", "MET_FLOAT", "MET_DOUBLE" };
-      const auto                         type = Words(value);
-      if (type.size() != 1 || types.count(type[0]) == 0)
+      if (values.size() != 1 || types.count(values[0]) == 0)
       {
         throw InputError("cannot read image '" + path + "': its header field ElementType =" + value +
                          " is not a MetaImage element type");
       }
     }
-    for (const char * field : numericFields)
+    const auto field = numericFields.find(key);
+    if (field == numericFields.end())
     {
-      if (key != field)
+      continue;
+    }
+    if (values.empty())
+    {
+      // MetaIO would read the numbers from the next lines, and the fields after them as values.
+      throw InputError("cannot read image '" + path + "': its header field " + key + " has no value");
+    }
+    for (std::size_t i = 0; i < values.size(); ++i)
+    {
+      if (!IsFiniteNumber(values[i]))
       {
-        continue;
-      }
-      const auto numbers = Words(value);
-      if (numbers.empty())
-      {
-        // MetaIO would read the numbers from the next lines, and the fields after them as values.
-        throw InputError("cannot read image '" + path + "': its header field " + key + " has no value");
-      }
-      for (std::size_t i = 0; i < numbers.size(); ++i)
-      {
-        if (!IsFiniteNumber(numbers[i]))
+        if (key == "ElementSpacing" || key == "ElementSize")
         {
-          if (key == "ElementSpacing" || key == "ElementSize")
-          {
-            ThrowBadSpacing(path, static_cast<unsigned int>(i), numbers[i]);
-          }
-          throw InputError("cannot read image '" + path + "': its header field " + key + " =" + value + " holds '" +
-                           numbers[i] + "', not a finite number");
+          ThrowBadSpacing(path, static_cast<unsigned int>(i), values[i]);
         }
+        throw InputError("cannot read image '" + path + "': its header field " + key + " =" + value + " holds '" +
+                         values[i] + "', not a finite number");
       }
-      // MetaIO reads NDims numbers for every per-axis field and holds at most 10 axes (NDims = 1e308 made it read
-      // numbers for ever), and it keeps DimSize in an int.
-      if (key == "NDims" && !IsWholeNumber(numbers.size() == 1 ? numbers[0] : std::string(), 1.0, 10.0))
+    }
+    // MetaIO reads NDims numbers for every per-axis field and holds at most 10 axes (NDims = 1e308 made it read
+    // numbers for ever), and it keeps DimSize in an int.
+    if (key == "NDims")
+    {
+      if (!IsWholeNumber(values.size() == 1 ? values[0] : std::string(), 1.0, 10.0))
       {
         throw InputError("cannot read image '" + path + "': its header field NDims =" + value +
                          " is not a whole number of dimensions from 1 to 10");
       }
-      for (std::size_t i = 0; key == "DimSize" && i < numbers.size(); ++i)
+      dimensions = static_cast<std::size_t>(std::strtod(values[0].c_str(), nullptr));
+    }
+    if (field->second != Count::One && field->second != Count::Four && dimensions == 0)
+    {
+      refuse(number, "gives " + key + " before NDims");
+    }
+    const std::size_t expected = field->second == Count::One       ? 1
+                                 : field->second == Count::Four    ? 4
+                                 : field->second == Count::PerAxis ? dimensions
+                                                                   : dimensions * dimensions;
+    // MetaIO reads the missing numbers from the next lines, and then the rest of the header from a failed stream.
+    if (values.size() != expected)
+    {
+      throw InputError("cannot read image '" + path + "': its header field " + key + " =" + value + " has " +
+                       std::to_string(values.size()) + " numbers, not the " + std::to_string(expected) +
+                       (field->second == Count::PerAxis  ? " of NDims"
+                        : field->second == Count::Matrix ? " of NDims x NDims"
+                                                         : "") +
+                       " MetaImage reads");
+    }
+    for (std::size_t i = 0; key == "DimSize" && i < values.size(); ++i)
+    {
+      if (!IsWholeNumber(values[i], 1.0, 2147483647.0))
       {
-        if (!IsWholeNumber(numbers[i], 1.0, 2147483647.0))
-        {
-          throw InputError("cannot read image '" + path + "': its header field DimSize =" + value + " holds '" +
-                           numbers[i] + "', not a whole number of voxels from 1 to 2147483647");
-        }
+        throw InputError("cannot read image '" + path + "': its header field DimSize =" + value + " holds '" +
+                         values[i] + "', not a whole number of voxels from 1 to 2147483647");
       }
+    }
+    // MetaIO keeps these in an int.
+    if ((key == "ElementNumberOfChannels" || key == "ID" || key == "ParentID" || key == "ElementNBits" ||
+         key == "HeaderSize") &&
+        !IsWholeNumber(values[0], key == "ElementNumberOfChannels" ? 1.0 : -2147483648.0, 2147483647.0))
+    {
+      throw InputError("cannot read image '" + path + "': its header field " + key + " =" + value +
+                       " is not a whole number" + (key == "ElementNumberOfChannels" ? " from 1" : "") +
+                       " in the range of an int");
     }
   }
   throw InputError("cannot read image '" + path + "': its header has no ElementDataFile field in its first " +
