@@ -523,8 +523,8 @@ CheckNrrdHeader(const std::string & path)
   }
 }
 
-/** The binary header of a NIfTI-1 (.nii, .nii.gz, .hdr): the NIfTI library replaces a non-finite pixdim by 1. A NIfTI-2
- * header is refused. */
+/** The binary header of a NIfTI-1 (.nii, .nii.gz, .hdr): the NIfTI library replaces a non-finite pixdim by 1; every
+ * pixdim, scaling and orientation field it uses must be finite. A NIfTI-2 header is refused. */
 void
 CheckNiftiHeader(const std::string & path)
 {
@@ -561,17 +561,59 @@ CheckNiftiHeader(const std::string & path)
       return; // not NIfTI
     }
   }
+  const auto readFloat = [&read32, swap](std::size_t offset) {
+    const std::uint32_t bits = read32(offset, swap);
+    float               value = 0.0f;
+    std::memcpy(&value, &bits, 4);
+    return value;
+  };
+  const auto text = [](float value) {
+    std::ostringstream out;
+    out << value;
+    return out.str();
+  };
+  // pixdim[1..3] enter the qform matrix also of a 2D image.
   const int dimensions = read16(40, swap);
-  for (int d = 1; d <= std::min(dimensions, 7); ++d)
+  for (int d = 1; d <= std::max(3, std::min(dimensions, 7)); ++d)
   {
-    const std::uint32_t bits = read32(76 + 4 * static_cast<std::size_t>(d), swap);
-    float               pixdim = 0.0f;
-    std::memcpy(&pixdim, &bits, 4);
+    const float pixdim = readFloat(76 + 4 * static_cast<std::size_t>(d));
     if (!std::isfinite(pixdim))
     {
-      std::ostringstream value;
-      value << pixdim;
-      ThrowBadSpacing(path, static_cast<unsigned int>(d - 1), value.str());
+      ThrowBadSpacing(path, static_cast<unsigned int>(d - 1), text(pixdim));
+    }
+  }
+  // The orientation: the NIfTI library replaces a non-finite pixdim[0] (qfac), quatern or qoffset by 0 (an
+  // orientation the file does not give), and passes a non-finite srow on to ITK, whose direction cosines' SVD then
+  // aborts the process in vnl (found by the image-nii fuzz harness). The scaling of the values too: a non-finite
+  // scl_slope or scl_inter would make every voxel NaN or be dropped.
+  struct Field
+  {
+    const char * name;
+    std::size_t  offset;
+    bool         used;
+  };
+  const bool  qform = read16(252, swap) > 0;
+  const bool  sform = read16(254, swap) > 0;
+  const Field fields[] = { { "pixdim[0] (qfac)", 76, true }, { "scl_slope", 112, true },  { "scl_inter", 116, true },
+                           { "quatern_b", 256, qform },      { "quatern_c", 260, qform }, { "quatern_d", 264, qform },
+                           { "qoffset_x", 268, qform },      { "qoffset_y", 272, qform }, { "qoffset_z", 276, qform } };
+  for (const auto & field : fields)
+  {
+    const float value = readFloat(field.offset);
+    if (field.used && !std::isfinite(value))
+    {
+      throw InputError("cannot read image '" + path + "': its NIfTI header field " + field.name + " is " + text(value) +
+                       "; the orientation and scaling fields must be finite numbers");
+    }
+  }
+  for (std::size_t i = 0; sform && i < 12; ++i)
+  {
+    const float value = readFloat(280 + 4 * i);
+    if (!std::isfinite(value))
+    {
+      throw InputError("cannot read image '" + path + "': its NIfTI header field srow_" + "xyz"[i / 4] + "[" +
+                       std::to_string(i % 4) + "] is " + text(value) +
+                       "; the orientation and scaling fields must be finite numbers");
     }
   }
 }
