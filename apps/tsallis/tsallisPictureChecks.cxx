@@ -57,6 +57,12 @@ ReadFileBytes(const std::string & path)
 }
 
 std::string
+FormatMiB(std::uint64_t bytes)
+{
+  return std::to_string((bytes + (1u << 20) - 1) >> 20) + " MiB";
+}
+
+std::string
 InParentheses(const std::string & text)
 {
   return text.empty() ? std::string() : " (" + text + ")";
@@ -241,26 +247,74 @@ void
 JpegOutputMessage(j_common_ptr)
 {}
 
-// Decodes every scan line; false when libjpeg stopped with an error. libjpeg leaves this function by longjmp, so it
-// holds no object with a destructor.
-bool
-DecodeJpeg(jpeg_decompress_struct & info, JpegErrors & errors, const unsigned char * bytes, unsigned long size)
+/** What the frame header (SOF) of a JPEG declares, and the memory libjpeg needs to decode it. */
+struct JpegFrame
+{
+  std::uint64_t width{ 0 };
+  std::uint64_t height{ 0 };
+  std::uint64_t components{ 0 };
+  bool          wholeImageBuffer{ false }; ///< progressive or multi-scan: libjpeg holds every coefficient at once
+  std::uint64_t
+  Samples() const
+  {
+    return width * height * components;
+  }
+  /** The picture ITK's reader holds (a byte per sample), or libjpeg's coefficient buffer (2 bytes per sample, of
+   * whole 8 x 8 blocks), whichever is larger. */
+  std::uint64_t
+  DecodeBytes() const
+  {
+    const std::uint64_t blocks = ((width + 7) / 8) * ((height + 7) / 8) * components;
+    return wholeImageBuffer ? std::max(Samples(), blocks * 64 * 2) : Samples();
+  }
+};
+
+enum class JpegDecode
+{
+  Decoded,
+  Failed,  ///< libjpeg stopped with an error
+  TooLarge ///< the frame declares more than maximumJpegDecodeBytes
+};
+
+// Reads the frame header, refuses a declared size beyond maximumJpegDecodeBytes before anything is allocated for the
+// image, then decodes scan line by scan line and stops at the first warning. libjpeg leaves this function by
+// longjmp, so it holds no object with a destructor.
+JpegDecode
+DecodeJpeg(jpeg_decompress_struct & info, JpegErrors & errors, const unsigned char * bytes, unsigned long size,
+           JpegFrame & frame)
 {
   if (setjmp(errors.jump))
   {
-    return false;
+    return JpegDecode::Failed;
   }
   jpeg_mem_src(&info, bytes, size);
   jpeg_read_header(&info, TRUE);
+  frame.width = info.image_width;
+  frame.height = info.image_height;
+  frame.components = static_cast<std::uint64_t>(std::max(info.num_components, 0));
+  frame.wholeImageBuffer = info.progressive_mode || jpeg_has_multiple_scans(&info);
+  if (frame.DecodeBytes() > maximumJpegDecodeBytes)
+  {
+    return JpegDecode::TooLarge;
+  }
+  // Also libjpeg's own bound (it has no backing store: a larger request fails).
+  info.mem->max_memory_to_use = static_cast<long>(maximumJpegDecodeBytes + (std::uint64_t{ 64 } << 20));
   jpeg_start_decompress(&info);
+  if (errors.warnings > 0)
+  {
+    return JpegDecode::Decoded; // refused for its warning; the rest would be made up by libjpeg
+  }
   JSAMPARRAY row = (*info.mem->alloc_sarray)(
     reinterpret_cast<j_common_ptr>(&info), JPOOL_IMAGE, info.output_width * info.output_components, 1);
-  while (info.output_scanline < info.output_height)
+  while (info.output_scanline < info.output_height && errors.warnings == 0)
   {
     jpeg_read_scanlines(&info, row, 1);
   }
-  jpeg_finish_decompress(&info);
-  return true;
+  if (errors.warnings == 0)
+  {
+    jpeg_finish_decompress(&info);
+  }
+  return JpegDecode::Decoded;
 }
 
 void
@@ -279,9 +333,25 @@ CheckJpeg(const std::string & path)
   errors.manager.emit_message = JpegEmitMessage;
   errors.manager.output_message = JpegOutputMessage;
   jpeg_create_decompress(&info);
-  const bool decoded = DecodeJpeg(
-    info, errors, reinterpret_cast<const unsigned char *>(bytes.data()), static_cast<unsigned long>(bytes.size()));
+  JpegFrame        frame;
+  const JpegDecode result = DecodeJpeg(info,
+                                       errors,
+                                       reinterpret_cast<const unsigned char *>(bytes.data()),
+                                       static_cast<unsigned long>(bytes.size()),
+                                       frame);
   jpeg_destroy_decompress(&info);
+  if (result == JpegDecode::TooLarge)
+  {
+    // A 231-byte progressive JPEG declaring tens of thousands of pixels a side made libjpeg take more than 2 GB
+    // (found by the image-jpg fuzz harness).
+    Refuse(path,
+           "its JPEG header declares " + std::to_string(frame.width) + " x " + std::to_string(frame.height) +
+             " pixels of " + std::to_string(frame.components) + (frame.components == 1 ? " component" : " components") +
+             (frame.wholeImageBuffer ? " in progressive or multi-scan coding" : "") + ", which would take " +
+             FormatMiB(frame.DecodeBytes()) + " to decode, more than the " + FormatMiB(maximumJpegDecodeBytes) +
+             " the tool allows a JPEG");
+  }
+  const bool        decoded = result == JpegDecode::Decoded;
   const std::string warning = errors.firstWarning;
   const std::string error = decoded ? std::string() : std::string(errors.error);
   if (errors.endOfFile)

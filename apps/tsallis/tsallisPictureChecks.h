@@ -9,14 +9,22 @@
 #ifndef tsallisPictureChecks_h
 #define tsallisPictureChecks_h
 
+#include <cstdint>
 #include <string>
 
 namespace tsallis
 {
 
+/** The most memory a JPEG may need to be decoded: its picture as ITK's reader holds it (a byte per sample), or, for a
+ * progressive or multi-scan JPEG, libjpeg's buffer of all its coefficients (2 bytes per sample): 1 GiB (a 32768 x
+ * 32768 grey picture). A larger declared size is refused from the frame header, before libjpeg allocates anything for
+ * the image. */
+constexpr std::uint64_t maximumJpegDecodeBytes = std::uint64_t{ 1 } << 30;
+
 /** Checks a file whose extension names a picture format (.png; .jpg, .jpeg; .tif, .tiff; .bmp, any case), and
  * does nothing for other extensions: the file must start with its format's signature, and be complete and
- * decodable. PNG and JPEG files are decoded in full (libpng, libjpeg; nothing is printed); TIFF directories and
+ * decodable. PNG and JPEG files are decoded in full (libpng, libjpeg; nothing is printed; a JPEG only when its declared
+ * size is within maximumJpegDecodeBytes, and up to its first warning); TIFF directories and
  * BMP headers are checked against the file's size (every strip or tile inside the file). Throws InputError with
  * one line "cannot read image '<path>': <problem>" (for example "the file is truncated: ..."). */
 void
