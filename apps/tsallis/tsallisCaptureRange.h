@@ -44,6 +44,12 @@
  *  - capture_table.md: successes per measure (rows) and level x field of view
  *    (columns), then the median corner error of the successful registrations
  *    of each cell, from all capture*.csv in DIR (the merge of the shards).
+ *  With --qa every registration is followed by the QA check (tsallisQualityCheck.h):
+ *  the CSV gets the columns qa_verdict (pass, suspect, or error when the
+ *  registration threw), qa_spread_mm, qa_gap, qa_drift_mm, qa_disagreements,
+ *  qa_better, qa_seconds and the per-restart qa_distances_mm and qa_gaps
+ *  (';'-separated), and the table a QA section: per cell the failures flagged
+ *  and the successes flagged, against the truth's label.
  *  Rows are numbered level-major, then start, field of view, measure; a shard
  *  I/N runs the rows whose index % N == I.
  *=========================================================================*/
