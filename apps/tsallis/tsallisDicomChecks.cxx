@@ -2,6 +2,7 @@
  *  A bounded walk of a DICOM file's data elements. See tsallisDicomChecks.h.
  *=========================================================================*/
 #include "tsallisDicomChecks.h"
+#include "tsallisBytes.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -119,12 +120,7 @@ private:
   std::string
   Bytes(std::uint64_t offset, std::size_t count)
   {
-    std::string bytes(count, '\0');
-    m_In.clear();
-    m_In.seekg(static_cast<std::streamoff>(offset));
-    m_In.read(bytes.data(), static_cast<std::streamsize>(count));
-    bytes.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, m_In.gcount())));
-    return bytes;
+    return ReadBytesAt(m_In, offset, count);
   }
 
   std::uint32_t

@@ -2,6 +2,7 @@
  *  Checks of the 2D picture formats. See tsallisPictureChecks.h.
  *=========================================================================*/
 #include "tsallisPictureChecks.h"
+#include "tsallisBytes.h"
 #include "tsallisErrors.h"
 
 #include <algorithm>
@@ -435,12 +436,7 @@ private:
   std::string
   Bytes(std::uint64_t offset, std::size_t count)
   {
-    std::string bytes(count, '\0');
-    m_In.clear();
-    m_In.seekg(static_cast<std::streamoff>(offset));
-    m_In.read(bytes.data(), static_cast<std::streamsize>(count));
-    bytes.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, m_In.gcount())));
-    return bytes;
+    return ReadBytesAt(m_In, offset, count);
   }
 
   std::uint64_t

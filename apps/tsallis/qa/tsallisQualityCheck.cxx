@@ -94,19 +94,27 @@ VerifyQualityCheckOptions(const QualityCheckOptions & o)
   }
 }
 
+namespace
+{
+Json
+SettingsJson(const QualityCheckOptions & o)
+{
+  return Json::Object()
+    .Set("restarts", o.restarts)
+    .Set("translation_mm", o.translationMm)
+    .Set("rotation_degrees", o.rotationDegrees)
+    .Set("distance_mm", o.distanceMm)
+    .Set("gap", o.gapThreshold)
+    .Set("disagreements", o.maximumDisagreements);
+}
+} // namespace
+
 void
 AddQualityCheckRecord(Json & record, const QualityCheckOptions & o)
 {
   if (o.enabled)
   {
-    record.Set("qa",
-               Json::Object()
-                 .Set("restarts", o.restarts)
-                 .Set("translation_mm", o.translationMm)
-                 .Set("rotation_degrees", o.rotationDegrees)
-                 .Set("distance_mm", o.distanceMm)
-                 .Set("gap", o.gapThreshold)
-                 .Set("disagreements", o.maximumDisagreements));
+    record.Set("qa", SettingsJson(o));
   }
 }
 
@@ -278,14 +286,7 @@ QualityCheckJson(const QualityCheckResult & r, const QualityCheckOptions & o, do
            .Set("disagreeing_restarts", r.disagreements)
            .Set("better_restarts", r.betterRestarts)
            .Set("failed_restarts", r.failedRestarts))
-    .Set("settings",
-         Json::Object()
-           .Set("restarts", o.restarts)
-           .Set("translation_mm", o.translationMm)
-           .Set("rotation_degrees", o.rotationDegrees)
-           .Set("distance_mm", o.distanceMm)
-           .Set("gap", o.gapThreshold)
-           .Set("disagreements", o.maximumDisagreements))
+    .Set("settings", SettingsJson(o))
     .Set("restarts", r.details)
     .Set("metric_evaluations", static_cast<unsigned long long>(r.metricEvaluations))
     .Set("seconds", r.seconds)
