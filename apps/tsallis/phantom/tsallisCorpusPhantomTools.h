@@ -61,9 +61,11 @@ TwoMeansThreshold(std::vector<float> values);
 double
 Median(std::vector<float> values);
 
-/** The centre of mass of the voxels where mask > 0 (physical, mm). */
+/** The centre of mass of the voxels where mask > 0 (physical, mm) and, when low and high are given, their bounding
+ * box. Throws std::runtime_error "<what> is (nearly) empty" when fewer than 1000 voxels are > 0. */
 itk::Point<double, 3>
-MaskCentre(const PhantomImageType * mask);
+MaskCentre(const PhantomImageType * mask, const std::string & what = "the corpus phantom's brain mask",
+           std::array<double, 3> * low = nullptr, std::array<double, 3> * high = nullptr);
 
 /** A grid whose field of view is centred on the physical origin. */
 PhantomGeometry

@@ -215,13 +215,15 @@ Median(std::vector<float> values)
   return *middle;
 }
 
-/** The centre of mass of the voxels where mask > 0 (physical, mm). */
 itk::Point<double, 3>
-MaskCentre(const PhantomImageType * mask)
+MaskCentre(const PhantomImageType * mask, const std::string & what, std::array<double, 3> * low,
+           std::array<double, 3> * high)
 {
   itk::Vector<double, 3> sum;
   sum.Fill(0.0);
-  double count = 0.0;
+  std::array<double, 3> boxLow = { 1e30, 1e30, 1e30 };
+  std::array<double, 3> boxHigh = { -1e30, -1e30, -1e30 };
+  double                count = 0.0;
   for (itk::ImageRegionConstIteratorWithIndex<PhantomImageType> it(mask, mask->GetLargestPossibleRegion());
        !it.IsAtEnd();
        ++it)
@@ -233,18 +235,25 @@ MaskCentre(const PhantomImageType * mask)
       for (unsigned int d = 0; d < 3; ++d)
       {
         sum[d] += p[d];
+        boxLow[d] = std::min(boxLow[d], p[d]);
+        boxHigh[d] = std::max(boxHigh[d], p[d]);
       }
       count += 1.0;
     }
   }
   if (count < 1000.0)
   {
-    throw std::runtime_error("the corpus phantom's brain mask is (nearly) empty");
+    throw std::runtime_error(what + " is (nearly) empty");
   }
   itk::Point<double, 3> centre;
   for (unsigned int d = 0; d < 3; ++d)
   {
     centre[d] = sum[d] / count;
+  }
+  if (low != nullptr && high != nullptr)
+  {
+    *low = boxLow;
+    *high = boxHigh;
   }
   return centre;
 }

@@ -267,35 +267,9 @@ BuildIniaModel(const std::string & directory, PhantomRandom & random)
   }
 
   // The template brain's centre of mass and bounding box (physical, mm).
-  itk::Point<double, 3> q0;
-  q0.Fill(0.0);
-  Vector3 boxLow = { 1e30, 1e30, 1e30 };
-  Vector3 boxHigh = { -1e30, -1e30, -1e30 };
-  double  count = 0.0;
-  for (itk::ImageRegionConstIteratorWithIndex<PhantomImageType> it(t1, t1->GetLargestPossibleRegion()); !it.IsAtEnd();
-       ++it)
-  {
-    if (it.Get() > 0.0f)
-    {
-      itk::Point<double, 3> q;
-      t1->TransformIndexToPhysicalPoint(it.GetIndex(), q);
-      for (unsigned int d = 0; d < 3; ++d)
-      {
-        q0[d] += q[d];
-        boxLow[d] = std::min(boxLow[d], q[d]);
-        boxHigh[d] = std::max(boxHigh[d], q[d]);
-      }
-      count += 1.0;
-    }
-  }
-  if (count < 1000.0)
-  {
-    throw std::runtime_error(std::string(t1Template) + " shows no brain");
-  }
-  for (unsigned int d = 0; d < 3; ++d)
-  {
-    q0[d] /= count;
-  }
+  Vector3                     boxLow;
+  Vector3                     boxHigh;
+  const itk::Point<double, 3> q0 = MaskCentre(t1, std::string("the brain of ") + t1Template, &boxLow, &boxHigh);
 
   // Per seed: the scale to a human-sized brain, the layers' thicknesses and the tissues' values.
   const double isotropicScale = random.Uniform(1.9, 2.15);
