@@ -158,14 +158,14 @@ public:
   /** theta in degrees (>= 0; default 15). */
   itkSetMacro(RotationPerturbation, double);
   itkGetConstMacro(RotationPerturbation, double);
-  /** mm (> 0; default 10). */
+  /** mm (> 0; default 15). */
   itkSetMacro(DistanceThreshold, double);
   itkGetConstMacro(DistanceThreshold, double);
   /** Relative value gap above which a disagreeing restart beats the result (>= 0; default 0.001). */
   itkSetMacro(GapThreshold, double);
   itkGetConstMacro(GapThreshold, double);
-  /** Disagreeing restarts that make the result suspect by themselves (0: off; default 2, chosen on the capture-range
-   * runs of the tool's own phantom generator, see the README's QA section). */
+  /** Disagreeing restarts that make the result suspect by themselves (0: off; default 2). The defaults (15 mm, 2 of 4)
+   * were chosen on capture-range runs of two phantom generators, see the module's README (QA verdict). */
   itkSetMacro(MaximumDisagreements, unsigned int);
   itkGetConstMacro(MaximumDisagreements, unsigned int);
 
@@ -222,7 +222,7 @@ private:
   unsigned int           m_NumberOfRestarts{ 4 };
   double                 m_TranslationPerturbation{ 15.0 };
   double                 m_RotationPerturbation{ 15.0 };
-  double                 m_DistanceThreshold{ 10.0 };
+  double                 m_DistanceThreshold{ 15.0 };
   double                 m_GapThreshold{ 0.001 };
   unsigned int           m_MaximumDisagreements{ 2 };
 

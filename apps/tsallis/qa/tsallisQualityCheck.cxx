@@ -47,7 +47,7 @@ AddQualityCheckOptions(ArgumentParser & parser, bool withFailOnSuspect)
                    "MM",
                    "a restart that ends farther than MM mm (mean at the fixed image's corners) "
                    "from the result disagrees",
-                   "10");
+                   "15");
   parser.AddOption("qa-gap",
                    "G",
                    "a disagreeing restart whose value is better by more than G (relative) makes the "

@@ -38,7 +38,7 @@ struct QualityCheckOptions
   unsigned int restarts{ 4 };
   double       translationMm{ 15.0 };
   double       rotationDegrees{ 15.0 };
-  double       distanceMm{ 10.0 };
+  double       distanceMm{ 15.0 };
   double       gapThreshold{ 0.001 };
   unsigned int maximumDisagreements{ 2 };
 };
