@@ -6,9 +6,17 @@
 #             Modules/Remote/ and -DModule_TsallisRegistration=ON (itk_fetch_module clones the module, here from a
 #             local clone at the current commit instead of its public repository);
 #   install:  the install tree of that ITK build used by examples/ through
-#             find_package(ITK COMPONENTS TsallisRegistration) (utilities/check-install.sh --itk).
+#             find_package(ITK COMPONENTS TsallisRegistration) (utilities/check-install.sh --itk);
+#   wrap:     a second ITK build tree, WORK_DIR/wrap-build, with Python wrapping (ITK_WRAP_PYTHON=ON, Debian's CastXML
+#             and SWIG, float and unsigned char pixels, dimensions 2 and 3, the module's DEPENDS and the modules of
+#             its Python tests with ITKBridgeNumPy, the module from Modules/Remote as in remote), in which only
+#             CastXML, igenerator and SWIG run on the module's .wrap files (and CastXML and igenerator on those of
+#             the modules it depends on), without compiling ITK; it checks that each .wrap file has its .xml, .i,
+#             .idx, *Python.cpp and .py (logs/wrap-check.log);
+#   python:   the whole of that wrapped build, then "import itk" and the module's Python tests
+#             (wrapping/test/run-python-tests.sh; hours on 2 cores).
 # In external and remote it runs the unit, tool, example and registration tests (ctest; not the long "validation"
-# studies, nor the Python test, which needs a wrapped ITK).
+# studies, nor the Python test, which needs a wrapped ITK: phase python runs it).
 #
 #   utilities/check-itk-configurations.sh [--phases LIST] ITK_SOURCE WORK_DIR [JOBS]
 #
@@ -20,8 +28,12 @@
 # The ITK build has only the modules of itk-module.cmake's DEPENDS and TEST_DEPENDS (and what they need), uses
 # Debian's libraries where Debian has them (HDF5, GDCM, zlib, PNG, TIFF, JPEG, Expat, GoogleTest, and Eigen before
 # ITK 6; not double-conversion, see below), and ccache when it is installed (CCACHE_BASEDIR defaults to WORK_DIR's parent). Compiles run under
-# nice -n 19. LIST is a comma-separated subset of itk,external,remote,install (default: all four, in that order;
-# a later phase needs the earlier ITK build).
+# nice -n 19. LIST is a comma-separated subset of itk,external,remote,install,wrap,python (default: the first four,
+# in that order; a later phase needs the earlier ITK build; wrap needs no other phase, python needs wrap). Phases
+# wrap and python need the Debian packages castxml, swig, python3-dev, python3-numpy and python3-pytest. ITK 6 asks
+# for SWIG 4.3, Debian 12 has 4.1: the copy of ITK's source then gets the lower minimum and a definition of
+# SWIG_Py_DECREF, and its Python modules are linked without link-time optimisation (see
+# itk_wrap_source_changes below).
 #
 # Resumable: run the same command again after an interruption; the ITK source is extracted once, cmake and the
 # builds are incremental, and phases that passed are skipped (delete WORK_DIR/stamps/PHASE to redo one). The
@@ -38,7 +50,7 @@ if [ "${1:-}" = "--phases" ]; then
   shift 2
 fi
 if [ $# -lt 2 ]; then
-  sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//' >&2
   exit 2
 fi
 SOURCE=$1
@@ -209,6 +221,149 @@ if has_phase install && [ ! -f "$WORK/stamps/install" ]; then
   step install-check bash "$WORK/module-src/utilities/check-install.sh" --itk "$WORK/itk-build"
   grep -E '^(install|examples)' "$LOGS/install-check.log" | sed "s/^/install-check: /" | tee -a "$LOGS/summary.txt" || true
   touch "$WORK/stamps/install"
+fi
+
+# The changes phases wrap and python make to the copy of ITK's source (idempotent; each file is edited only when
+# it still needs it, since an edit makes CMake configure again):
+#  - ITK 6 asks for SWIG 4.3 (ITK commit 86c13a0c16: its Python base, pyBase.i, uses SWIG_Py_DECREF, new in SWIG
+#    4.3) and Debian 12 has 4.1. With an older SWIG the minimum is lowered to it, enough to run SWIG on the .wrap
+#    files, and pyBase.i defines SWIG_Py_DECREF as Py_DECREF (what SWIG 4.3 does without the limited API) where
+#    SWIG does not, for SWIG's output to compile (python phase);
+#  - ITK 6 links every wrapped Python module with link-time optimisation in Release builds (as 5.2.1 did; see
+#    utilities/build-itk-python.sh): hours of linking on 2 cores for glue code that no test times, so not here.
+itk_wrap_source_changes() {
+  local swig_lists=$ITK_SRC/Wrapping/Generators/SwigInterface/CMakeLists.txt
+  local pybase=$ITK_SRC/Wrapping/Generators/Python/PyBase/pyBase.i
+  local end_wrap=$ITK_SRC/Wrapping/macro_files/itk_end_wrap_module.cmake
+  local swig_min swig_have
+  swig_min=$(sed -n 's/^set(swig_version_min \([0-9.]*\))$/\1/p' "$swig_lists")
+  swig_have=$(swig -version | sed -n 's/^SWIG Version \([0-9.]*\).*/\1/p')
+  if [ -n "$swig_min" ] && [ "$(printf '%s\n' "$swig_min" "$swig_have" | sort -V | head -n 1)" != "$swig_min" ]; then
+    sed -i "s/^set(swig_version_min $swig_min)$/set(swig_version_min $swig_have) # lowered from $swig_min/" \
+      "$swig_lists"
+    echo "note: ITK's SWIG minimum $swig_min lowered to $swig_have (Debian's) in $swig_lists" |
+      tee -a "$LOGS/summary.txt"
+  fi
+  if grep -q 'lowered from' "$swig_lists" && grep -q 'SWIG_Py_DECREF' "$pybase" &&
+    ! grep -q 'define SWIG_Py_DECREF' "$pybase"; then
+    sed -i '0,/^#include "stdlib.h"$/s//&\n#ifndef SWIG_Py_DECREF \/\/ new in SWIG 4.3\n#define SWIG_Py_DECREF Py_DECREF\n#endif/' \
+      "$pybase"
+    grep -q 'define SWIG_Py_DECREF' "$pybase"
+    echo "note: SWIG_Py_DECREF defined as Py_DECREF in $pybase" | tee -a "$LOGS/summary.txt"
+  fi
+  if grep -q 'INTERPROCEDURAL_OPTIMIZATION_RELEASE' "$end_wrap" &&
+    perl -0ne 'exit !/INTERPROCEDURAL_OPTIMIZATION_RELEASE\s+TRUE/' "$end_wrap"; then
+    perl -0pi -e 's/(INTERPROCEDURAL_OPTIMIZATION_RELEASE\s+)TRUE/${1}FALSE/' "$end_wrap"
+    echo "note: no link-time optimisation of the Python modules ($end_wrap)" | tee -a "$LOGS/summary.txt"
+  fi
+}
+
+# --- wrap: a second build tree, WORK/wrap-build, of the same ITK source with Python wrapping and the module enabled
+# as in remote (Modules/Remote, a clone of the current commit). Only what turns the module's .wrap files into Python
+# sources runs: CastXML (and before it the igenerator inputs of the modules it depends on), then SWIG; no C++ library
+# is compiled. Then every .wrap file must have its CastXML .xml and its SWIG *Python.cpp and .py. ---
+wrap_modules=""
+for m in $(sed -n '/^ *DEPENDS/,/TEST_DEPENDS/p' "$WORK/module-src/itk-module.cmake" | grep -o 'ITK[A-Za-z0-9]*') \
+  ITKIOImageBase ITKIOPNG ITKIOMeta ITKIONIFTI ITKBridgeNumPy; do
+  wrap_modules="$wrap_modules -DModule_$m=ON"
+done
+# Pixel types as utilities/build-itk-python.sh wraps them: float and unsigned char (ITK's IO wrapping needs it), and
+# ITK's default vector types of float (ITKCommon's itkImageDuplicator.wrap needs one).
+wrap_types=""
+for t in unsigned_short signed_short double complex_float rgb_unsigned_char rgba_unsigned_char; do
+  wrap_types="$wrap_types -DITK_WRAP_$t=OFF"
+done
+# ITK 6 wraps for Python's limited API by default, whose CMake component (Development.SABIModule) needs CMake 3.26;
+# Debian 12 has 3.25.
+wrap_configure() { # the wrapped ITK build's options
+  # shellcheck disable=SC2086
+  cmake -S "$ITK_SRC" -B "$WORK/wrap-build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUILD_SHARED_LIBS=ON \
+    -DBUILD_TESTING=OFF -DBUILD_EXAMPLES=OFF -DITK_BUILD_DEFAULT_MODULES=OFF $legacy \
+    $wrap_modules $system $launcher -DITK_USE_KWSTYLE=OFF -DITK_USE_CLANG_FORMAT=OFF \
+    -DITK_WRAP_PYTHON=ON -DITK_USE_SYSTEM_CASTXML=ON -DCASTXML_EXECUTABLE=/usr/bin/castxml \
+    -DITK_USE_SYSTEM_SWIG=ON -DSWIG_EXECUTABLE=/usr/bin/swig -DPython3_EXECUTABLE=/usr/bin/python3 \
+    -DITK_USE_PYTHON_LIMITED_API=OFF -DITK_WRAP_float=ON -DITK_WRAP_unsigned_char=ON $wrap_types \
+    "-DITK_WRAP_DIMS=2;3" \
+    -DModule_TsallisRegistration=ON -DModule_TsallisRegistration_GIT_TAG="$commit" \
+    -DTsallisRegistration_WRAP_PYTHON_TESTS=ON
+}
+
+if has_phase wrap && [ ! -f "$WORK/stamps/wrap" ]; then
+  for tool in castxml swig; do
+    command -v $tool >/dev/null || {
+      echo "$0: phase wrap needs $tool: apt-get install castxml swig python3-dev python3-numpy python3-pytest" >&2
+      exit 1
+    }
+  done
+  itk_wrap_source_changes
+  rm -rf "$ITK_SRC/Modules/Remote/TsallisRegistration"
+  sed "s|GIT_REPOSITORY .*|GIT_REPOSITORY $WORK/module-src|" "$WORK/module-src/TsallisRegistration.remote.cmake" \
+    >"$ITK_SRC/Modules/Remote/TsallisRegistration.remote.cmake"
+  step wrap-configure wrap_configure
+  test "$(git -C "$ITK_SRC/Modules/Remote/TsallisRegistration" rev-parse HEAD)" = "$commit"
+  wrap_dir=Wrapping/Modules/TsallisRegistration
+  # CastXML on the module's .wrap files: Wrapping/castxml_inputs/NAME.xml.
+  step wrap-castxml $NICE cmake --build "$WORK/wrap-build" -j "$JOBS" --target $wrap_dir/TsallisRegistrationCastXML
+  # igenerator turns them into SWIG's input (Wrapping/Typedefs/NAME.i, .idx, TsallisRegistration.mdx); it reads
+  # the .mdx and .idx of the modules the module depends on (ITKCommon, ITKMetricsv4 ...), so their CastXML and
+  # igenerator runs come first (about 520 CastXML runs).
+  step wrap-igenerator $NICE cmake --build "$WORK/wrap-build" -j "$JOBS" --target $wrap_dir/TsallisRegistrationSwig
+  # SWIG on each .i, with ITK's own command for it (SWIG warnings are errors there, -Werror). In ITK's build these
+  # commands wait for the C++ libraries of all wrapped modules (order-only dependencies, for the link that follows),
+  # which SWIG itself does not read: they are run here without them.
+  wrap_swig() {
+    local name out
+    for name in $(cd "$WORK/module-src/wrapping" && ls ./*.wrap | sed 's|^\./||; s|\.wrap$||') TsallisRegistration; do
+      out=$wrap_dir/${name}Python.cpp
+      echo "== SWIG $name"
+      $NICE bash -c "$(ninja -C "$WORK/wrap-build" -t commands -s "$out")" || {
+        echo "SWIG FAILED for $name"
+        return 1
+      }
+    done
+  }
+  step wrap-swig wrap_swig
+  # Per .wrap file: its CastXML XML, its SWIG input (.i) and index (.idx, one line per wrapped type), and SWIG's
+  # C++ and Python output; the count of wrapped types in the summary.
+  wrap_check() {
+    local name b=$WORK/wrap-build failed=0 f
+    for name in $(cd "$WORK/module-src/wrapping" && ls ./*.wrap | sed 's|^\./||; s|\.wrap$||'); do
+      for f in Wrapping/castxml_inputs/$name.xml Wrapping/Typedefs/$name.i Wrapping/Typedefs/$name.idx \
+        $wrap_dir/${name}Python.cpp Wrapping/Generators/Python/itk/${name}Python.py; do
+        [ -s "$b/$f" ] || { echo "missing: $f"; failed=1; }
+      done
+      echo "$name: CastXML $(wc -c <"$b/Wrapping/castxml_inputs/$name.xml" 2>/dev/null || echo 0) bytes," \
+        "$(wc -l <"$b/Wrapping/Typedefs/$name.idx" 2>/dev/null || echo 0) wrapped types," \
+        "SWIG $(wc -l <"$b/$wrap_dir/${name}Python.cpp" 2>/dev/null || echo 0) C++ lines," \
+        "$(wc -l <"$b/Wrapping/Generators/Python/itk/${name}Python.py" 2>/dev/null || echo 0) Python lines"
+    done
+    return $failed
+  }
+  step wrap-check wrap_check
+  sed "s/^/wrap: /" "$LOGS/wrap-check.log" | tee -a "$LOGS/summary.txt"
+  touch "$WORK/stamps/wrap"
+fi
+
+# --- python: the whole wrapped build of phase wrap (ITK's libraries, every wrapped module's Python library, the
+# module's), then the module's Python tests (wrapping/test/run-python-tests.sh) and "import itk". ---
+if has_phase python && [ ! -f "$WORK/stamps/python" ]; then
+  [ -f "$WORK/stamps/wrap" ] || { echo "$0: phase python needs the wrap phase" >&2; exit 1; }
+  itk_wrap_source_changes
+  step python-build $NICE cmake --build "$WORK/wrap-build" -j "$JOBS"
+  # import itk as it is, with no numpy.bool shim (ITK 5.2 used numpy.bool, gone in numpy 1.24; 5.3 numpy.bool8; 5.4
+  # and later numpy.bool_), and one of the module's classes.
+  step python-import env PYTHONPATH="$WORK/wrap-build/Wrapping/Generators/Python" /usr/bin/python3 -c \
+    'import itk, numpy
+print("itk", itk.Version.GetITKVersion(), "numpy", numpy.__version__)
+image = itk.Image[itk.F, 2]
+print(itk.TsallisMutualInformationImageToImageMetricv4[image, image].New())'
+  rc=0
+  start=$SECONDS
+  bash "$WORK/module-src/wrapping/test/run-python-tests.sh" "$WORK/wrap-build" >"$LOGS/python-test.log" 2>&1 || rc=$?
+  echo "python-test $((SECONDS - start))" >>"$LOGS/times.txt"
+  echo "python-test: $(tail -n 1 "$LOGS/python-test.log") ($ITK_DESCRIPTION)" | tee -a "$LOGS/summary.txt"
+  [ "$rc" -eq 0 ] || exit 1
+  touch "$WORK/stamps/python"
 fi
 
 echo "$0: phases $phases done for $ITK_DESCRIPTION; summary in $LOGS/summary.txt, times in $LOGS/times.txt"
