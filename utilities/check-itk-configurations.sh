@@ -296,7 +296,10 @@ if has_phase wrap && [ ! -f "$WORK/stamps/wrap" ]; then
     }
   done
   itk_wrap_source_changes
-  rm -rf "$ITK_SRC/Modules/Remote/TsallisRegistration"
+  # The clone of the module stays when it is at this commit already (a resumed run keeps its CastXML output).
+  if [ "$(git -C "$ITK_SRC/Modules/Remote/TsallisRegistration" rev-parse HEAD 2>/dev/null)" != "$commit" ]; then
+    rm -rf "$ITK_SRC/Modules/Remote/TsallisRegistration"
+  fi
   sed "s|GIT_REPOSITORY .*|GIT_REPOSITORY $WORK/module-src|" "$WORK/module-src/TsallisRegistration.remote.cmake" \
     >"$ITK_SRC/Modules/Remote/TsallisRegistration.remote.cmake"
   step wrap-configure wrap_configure
