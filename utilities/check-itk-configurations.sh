@@ -307,6 +307,24 @@ if has_phase wrap && [ ! -f "$WORK/stamps/wrap" ]; then
   wrap_dir=Wrapping/Modules/TsallisRegistration
   # CastXML on the module's .wrap files: Wrapping/castxml_inputs/NAME.xml.
   step wrap-castxml $NICE cmake --build "$WORK/wrap-build" -j "$JOBS" --target $wrap_dir/TsallisRegistrationCastXML
+  # The wrapped types CastXML saw in each XML (the typedefs of ITK's _wrapping_ namespace, without the _Pointer
+  # ones), for example itkTsallisMutualInformationImageToImageMetricv4IF2IF2; none for a .wrap file is an error.
+  wrap_castxml_types() {
+    local name xml members types failed=0
+    for name in $(cd "$WORK/module-src/wrapping" && ls ./*.wrap | sed 's|^\./||; s|\.wrap$||'); do
+      xml=$WORK/wrap-build/Wrapping/castxml_inputs/$name.xml
+      members=$(grep -o '<Namespace id="[^"]*" name="_wrapping_"[^>]*members="[^"]*"' "$xml" |
+        sed 's/.*members="\([^"]*\)"/\1/; s/ /|/g' || true)
+      types=$(grep -oE "<Typedef id=\"[^\"]*\" name=\"[^\"]*\" type=\"[^\"]*\" context=\"(${members:-none})\"" \
+        "$xml" |
+        sed 's/.*name="\([^"]*\)".*/\1/' | grep -v '_Pointer$' | paste -sd ' ' - || true)
+      echo "$name: $(wc -c <"$xml") bytes: ${types:-NO WRAPPED TYPE}"
+      [ -n "$types" ] || failed=1
+    done
+    return $failed
+  }
+  step wrap-castxml-types wrap_castxml_types
+  sed "s/^/wrap CastXML: /" "$LOGS/wrap-castxml-types.log" | tee -a "$LOGS/summary.txt"
   # igenerator turns them into SWIG's input (Wrapping/Typedefs/NAME.i, .idx, TsallisRegistration.mdx); it reads
   # the .mdx and .idx of the modules the module depends on (ITKCommon, ITKMetricsv4 ...), so their CastXML and
   # igenerator runs come first (about 520 CastXML runs).
