@@ -205,6 +205,25 @@ public:
   /** Wall time of Evaluate() in seconds. */
   itkGetConstMacro(Seconds, double);
 
+  /** What the rule decides from the evidence of a check (see the class comment). */
+  struct Decision
+  {
+    Verdict      verdict{ Verdict::Pass };
+    std::string  reason; ///< empty for Pass
+    double       spread{ 0.0 };
+    double       similarityGap{ 0.0 }; ///< 0 when every perturbed restart failed
+    unsigned int disagreements{ 0 };
+    unsigned int betterRestarts{ 0 };
+  };
+
+  /** The rule of Evaluate() on evidence alone: the reference's drift (mm; NaN when the reference failed), and per
+   * perturbed restart its distance to the reference's end (mm) and its gap (NaN for a failed restart). Evaluate()
+   * decides with it; it also decides recorded evidence again under other thresholds (an ROC sweep) without running
+   * a registration. Throws ExceptionObject when the two lists differ in length or a threshold is out of range. */
+  static Decision
+  Decide(double referenceDrift, const std::vector<double> & distances, const std::vector<double> & gaps,
+         double distanceThreshold, double gapThreshold, unsigned int maximumDisagreements);
+
   /** The mean distance of two transforms at points (mm). */
   static double
   Distance(const TransformType * a, const TransformType * b, const std::vector<PointType> & points);

@@ -227,66 +227,118 @@ RegistrationQualityCheck<VDimension, TParametersValueType>::Evaluate(const Trans
     m_Restarts.push_back(reference);
   }
   // Copies: m_Restarts grows below.
-  const bool         referenceFailed = m_Restarts.front().failed;
-  const double       referenceValue = m_Restarts.front().value;
-  const double       referenceDrift = m_Restarts.front().distance;
-  const std::string  referenceError = m_Restarts.front().error;
-  const double       scale = referenceValue != 0.0 ? std::abs(referenceValue) : 1.0;
-  std::ostringstream reason;
+  const bool        referenceFailed = m_Restarts.front().failed;
+  const double      referenceValue = m_Restarts.front().value;
+  const double      referenceDrift = m_Restarts.front().distance;
+  const std::string referenceError = m_Restarts.front().error;
+  const double      scale = referenceValue != 0.0 ? std::abs(referenceValue) : 1.0;
+  std::string       reason;
   if (referenceFailed)
   {
-    reason << "the restart from the result failed (" << referenceError << ")";
+    reason = "the restart from the result failed (" + referenceError + ")";
   }
   else
   {
+    constexpr double    nan = std::numeric_limits<double>::quiet_NaN();
+    std::vector<double> distances;
+    std::vector<double> gaps;
     for (unsigned int k = 0; k < m_NumberOfRestarts; ++k)
     {
       const auto            from = this->MakeStart(result, k);
       TransformConstPointer end;
       Restart               r = run(from, end);
-      if (r.failed)
-      {
-        ++m_NumberOfDisagreements;
-      }
-      else
+      if (!r.failed)
       {
         r.distance = Distance(end, referenceEnd, m_Points);
         r.gap = (referenceValue - r.value) / scale;
-        m_Spread = std::max(m_Spread, r.distance);
-        m_SimilarityGap = std::max(m_SimilarityGap, r.gap);
-        if (r.distance > m_DistanceThreshold)
-        {
-          ++m_NumberOfDisagreements;
-          if (r.gap > m_GapThreshold)
-          {
-            ++m_NumberOfBetterRestarts;
-          }
-        }
       }
+      distances.push_back(r.failed ? nan : r.distance);
+      gaps.push_back(r.failed ? nan : r.gap);
       m_Restarts.push_back(r);
     }
-    if (referenceDrift > m_DistanceThreshold)
-    {
-      reason << "the restart from the result moved " << referenceDrift << " mm away from it";
-    }
-    else if (m_NumberOfBetterRestarts > 0)
-    {
-      reason << m_NumberOfBetterRestarts << " of " << m_NumberOfRestarts << " perturbed restarts ended more than "
-             << m_DistanceThreshold << " mm away with a better value (similarity gap " << m_SimilarityGap << ")";
-    }
-    else if (m_MaximumDisagreements > 0 && m_NumberOfDisagreements >= m_MaximumDisagreements)
-    {
-      reason << m_NumberOfDisagreements << " of " << m_NumberOfRestarts << " perturbed restarts ended more than "
-             << m_DistanceThreshold << " mm away (spread " << m_Spread << " mm)";
-    }
+    const Decision decision =
+      Decide(referenceDrift, distances, gaps, m_DistanceThreshold, m_GapThreshold, m_MaximumDisagreements);
+    reason = decision.reason;
+    m_Spread = decision.spread;
+    m_SimilarityGap = decision.similarityGap;
+    m_NumberOfDisagreements = decision.disagreements;
+    m_NumberOfBetterRestarts = decision.betterRestarts;
   }
   if (!std::isfinite(m_SimilarityGap))
   {
     m_SimilarityGap = 0.0;
   }
-  m_Reason = reason.str();
+  m_Reason = reason;
   m_Verdict = m_Reason.empty() ? Verdict::Pass : Verdict::Suspect;
   m_Seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+template <unsigned int VDimension, typename TParametersValueType>
+auto
+RegistrationQualityCheck<VDimension, TParametersValueType>::Decide(double                      referenceDrift,
+                                                                   const std::vector<double> & distances,
+                                                                   const std::vector<double> & gaps,
+                                                                   double distanceThreshold, double gapThreshold,
+                                                                   unsigned int maximumDisagreements) -> Decision
+{
+  if (distances.size() != gaps.size())
+  {
+    itkGenericExceptionMacro("Decide: " << distances.size() << " distances but " << gaps.size() << " gaps");
+  }
+  if (!(distanceThreshold > 0.0) || !std::isfinite(distanceThreshold))
+  {
+    itkGenericExceptionMacro("The distance threshold must be a positive finite number of mm, not "
+                             << distanceThreshold);
+  }
+  if (!(gapThreshold >= 0.0) || !std::isfinite(gapThreshold))
+  {
+    itkGenericExceptionMacro("The gap threshold must be a finite number >= 0, not " << gapThreshold);
+  }
+  Decision d;
+  if (std::isnan(referenceDrift))
+  {
+    d.verdict = Verdict::Suspect;
+    d.reason = "the restart from the result failed";
+    return d;
+  }
+  double gap = -std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < distances.size(); ++k)
+  {
+    if (std::isnan(distances[k]) || std::isnan(gaps[k]))
+    {
+      ++d.disagreements; // a failed restart disagrees
+      continue;
+    }
+    d.spread = std::max(d.spread, distances[k]);
+    gap = std::max(gap, gaps[k]);
+    if (distances[k] > distanceThreshold)
+    {
+      ++d.disagreements;
+      if (gaps[k] > gapThreshold)
+      {
+        ++d.betterRestarts;
+      }
+    }
+  }
+  d.similarityGap = std::isfinite(gap) ? gap : 0.0;
+  std::ostringstream reason;
+  if (referenceDrift > distanceThreshold)
+  {
+    reason << "the restart from the result moved " << referenceDrift << " mm away from it";
+  }
+  else if (d.betterRestarts > 0)
+  {
+    reason << d.betterRestarts << " of " << distances.size() << " perturbed restarts ended more than "
+           << distanceThreshold << " mm away with a better value (similarity gap " << gap << ")";
+  }
+  else if (maximumDisagreements > 0 && d.disagreements >= maximumDisagreements)
+  {
+    reason << d.disagreements << " of " << distances.size() << " perturbed restarts ended more than "
+           << distanceThreshold << " mm away (spread " << d.spread << " mm)";
+  }
+  d.reason = reason.str();
+  d.verdict = d.reason.empty() ? Verdict::Pass : Verdict::Suspect;
+  return d;
 }
 
 template <unsigned int VDimension, typename TParametersValueType>

@@ -294,3 +294,74 @@ TEST(RegistrationQualityCheck, BadSettingsThrow)
   EXPECT_EQ(nan->GetVerdict(), Check3D::Verdict::Suspect);
   EXPECT_TRUE(nan->GetRestarts().front().failed);
 }
+
+// The rule on evidence alone, in closed cases, and the same decision as Evaluate() made from the evidence it
+// recorded (so that recorded studies can be decided again under other thresholds).
+TEST(RegistrationQualityCheck, DecideIsTheRuleOfEvaluate)
+{
+  const double nan = std::nan("");
+  // Two of four restarts 20 mm away, both worse: suspect with 2 disagreements at 15 mm, pass at 25 mm or M = 3.
+  const std::vector<double> distances{ 1.0, 20.0, 20.0, 2.0 };
+  const std::vector<double> worse{ -0.1, -0.2, -0.3, 0.0005 };
+  auto                      d = Check3D::Decide(0.5, distances, worse, 15.0, 0.001, 2);
+  EXPECT_EQ(d.verdict, Check3D::Verdict::Suspect);
+  EXPECT_EQ(d.disagreements, 2u);
+  EXPECT_EQ(d.betterRestarts, 0u);
+  EXPECT_DOUBLE_EQ(d.spread, 20.0);
+  EXPECT_DOUBLE_EQ(d.similarityGap, 0.0005);
+  EXPECT_EQ(d.reason, "2 of 4 perturbed restarts ended more than 15 mm away (spread 20 mm)");
+  EXPECT_EQ(Check3D::Decide(0.5, distances, worse, 25.0, 0.001, 2).verdict, Check3D::Verdict::Pass);
+  EXPECT_EQ(Check3D::Decide(0.5, distances, worse, 15.0, 0.001, 3).verdict, Check3D::Verdict::Pass);
+  EXPECT_EQ(Check3D::Decide(0.5, distances, worse, 15.0, 0.001, 0).verdict, Check3D::Verdict::Pass);
+  // One far restart with a better value beats the result whatever the disagreement count.
+  const std::vector<double> better{ -0.1, 0.01, -0.3, 0.0 };
+  d = Check3D::Decide(0.5, distances, better, 15.0, 0.001, 0);
+  EXPECT_EQ(d.verdict, Check3D::Verdict::Suspect);
+  EXPECT_EQ(d.betterRestarts, 1u);
+  EXPECT_NE(d.reason.find("1 of 4 perturbed restarts ended more than 15 mm away with a better value"),
+            std::string::npos);
+  EXPECT_EQ(Check3D::Decide(0.5, distances, better, 15.0, 0.02, 0).verdict, Check3D::Verdict::Pass);
+  // The reference's drift, a failed reference (NaN drift) and failed restarts (NaN) disagree.
+  EXPECT_EQ(Check3D::Decide(16.0, distances, worse, 15.0, 0.001, 0).verdict, Check3D::Verdict::Suspect);
+  EXPECT_EQ(Check3D::Decide(nan, distances, worse, 15.0, 0.001, 0).reason, "the restart from the result failed");
+  d = Check3D::Decide(0.0, { nan, nan, 1.0, 1.0 }, { nan, nan, 0.0, 0.0 }, 15.0, 0.001, 2);
+  EXPECT_EQ(d.verdict, Check3D::Verdict::Suspect);
+  EXPECT_EQ(d.disagreements, 2u);
+  d = Check3D::Decide(0.0, { nan }, { nan }, 15.0, 0.001, 2);
+  EXPECT_EQ(d.verdict, Check3D::Verdict::Pass); // one failed restart of one, below 2
+  EXPECT_EQ(d.similarityGap, 0.0);
+  // Bad evidence or thresholds throw.
+  EXPECT_THROW(Check3D::Decide(0.0, { 1.0 }, {}, 15.0, 0.001, 2), itk::ExceptionObject);
+  EXPECT_THROW(Check3D::Decide(0.0, { 1.0 }, { 0.0 }, 0.0, 0.001, 2), itk::ExceptionObject);
+  EXPECT_THROW(Check3D::Decide(0.0, { 1.0 }, { 0.0 }, 15.0, -1.0, 2), itk::ExceptionObject);
+
+  // Evaluate() on the two-optima landscapes, for several thresholds: Decide() on its recorded evidence agrees.
+  for (const double bx : { 8.0, 20.0, 1000.0 })
+  {
+    for (const double from : { 0.0, bx, 30.0 })
+    {
+      for (const unsigned int m : { 0u, 1u, 2u })
+      {
+        auto check = NewCheck(TwoOptima(bx, -2.0));
+        check->SetTranslationPerturbation(20.0);
+        check->SetMaximumDisagreements(m);
+        check->Evaluate(Translation(from, 0.0, 0.0));
+        std::vector<double> ds;
+        std::vector<double> gs;
+        for (std::size_t k = 1; k < check->GetRestarts().size(); ++k)
+        {
+          ds.push_back(check->GetRestarts()[k].distance);
+          gs.push_back(check->GetRestarts()[k].gap);
+        }
+        const auto again = Check3D::Decide(
+          check->GetRestarts().front().distance, ds, gs, check->GetDistanceThreshold(), check->GetGapThreshold(), m);
+        EXPECT_EQ(again.verdict, check->GetVerdict()) << bx << " " << from << " " << m;
+        EXPECT_EQ(again.reason, check->GetReason());
+        EXPECT_EQ(again.disagreements, check->GetNumberOfDisagreements());
+        EXPECT_EQ(again.betterRestarts, check->GetNumberOfBetterRestarts());
+        EXPECT_EQ(again.spread, check->GetSpread());
+        EXPECT_EQ(again.similarityGap, check->GetSimilarityGap());
+      }
+    }
+  }
+}
