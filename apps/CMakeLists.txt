@@ -48,6 +48,7 @@ add_library(TsallisTool STATIC
   tsallis/tsallisText.cxx
   tsallis/tsallisFigureLayouts.cxx
   tsallis/qa/tsallisQualityCheck.cxx
+  tsallis/qa/tsallisQualityValidation.cxx
   ${CMAKE_CURRENT_BINARY_DIR}/tsallisPaperData.cxx
   )
 # The tool's parts are in folders by concern (phantom/: the phantom generators of the validation corpus).

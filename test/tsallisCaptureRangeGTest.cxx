@@ -8,6 +8,8 @@
 #include "tsallisCommon.h"
 #include "tsallisFigureLayouts.h"
 #include "tsallisFigures.h"
+#include "tsallisQualityValidation.h"
+#include "tsallisReport.h"
 
 #include "itkEuler3DTransform.h"
 #include "itkImageRegionIteratorWithIndex.h"
@@ -439,6 +441,138 @@ TEST(TsallisCaptureRange, QaColumnsRoundTripAndTheTableCountsFlaggedRows)
     tsallis::CaptureRangeOptions o;
     EXPECT_THROW(tsallis::ParseCaptureRangeArguments(a, o), tsallis::UsageError) << extra[0] << " " << extra[1];
   }
+}
+
+// The QA validation of 'tsallis report': studies found under a directory, each row decided again from its recorded
+// evidence, counted against the truth's labels per modality, and an ROC whose counts fall as the threshold grows.
+TEST(TsallisCaptureRange, QaValidationDecidesTheRecordedEvidenceAgain)
+{
+  const fs::path root = ScratchDirectory("qa-validation");
+  const double   nan = std::nan("");
+  // rows: label (success), recorded verdict, drift, distances, gaps.
+  struct Evidence
+  {
+    bool                success;
+    const char *        verdict;
+    double              drift;
+    std::vector<double> distances;
+    std::vector<double> gaps;
+  };
+  const auto writeStudy =
+    [&](const std::string & name, const std::string & moving, const std::vector<Evidence> & e, bool qa) {
+      const fs::path dir = root / name;
+      fs::create_directories(dir);
+      tsallis::WriteTextFile((dir / "capture_options.json").string(),
+                             "{\n  \"study\": \"tsallis capture-range 2\",\n  \"moving\": \"/data/" + moving +
+                               "\"\n}\n");
+      std::string csv = tsallis::CaptureRangeCsvHeader(qa) + "\n";
+      for (std::size_t i = 0; i < e.size(); ++i)
+      {
+        tsallis::CaptureRangeRow row;
+        row.index = i;
+        row.measure = i % 2 ? "nmi" : "mit:0.9";
+        row.fov = "TF1";
+        row.fovSpec = "1";
+        row.level = 30.0;
+        row.start = static_cast<unsigned int>(i);
+        row.startParameters.assign(6, 0.0);
+        row.finalParameters.assign(6, 0.0);
+        row.success = e[i].success;
+        row.errorMean = e[i].success ? 0.5 : 60.0;
+        row.hasQa = qa;
+        row.qaVerdict = e[i].verdict;
+        row.qaDriftMm = e[i].drift;
+        row.qaDistancesMm = e[i].distances;
+        row.qaGaps = e[i].gaps;
+        csv += tsallis::FormatCaptureRangeRow(row) + "\n";
+      }
+      tsallis::WriteTextFile((dir / "capture.csv").string(), csv);
+    };
+  const std::vector<Evidence> ct{
+    { false, "suspect", 0.1, { 40.0, 50.0, 1.0, 2.0 }, { -0.1, -0.1, 0.0, 0.0 } }, // 2 disagree at <= 40 mm
+    { false, "suspect", 0.1, { 1.0, 30.0, 1.0, 1.0 }, { 0.0, 0.05, 0.0, 0.0 } },   // beats the result at < 30 mm
+    { false, "pass", 0.1, { 1.0, 1.0, 1.0, 1.0 }, { 0.0, 0.0, 0.0, 0.0 } },        // a consistent wrong optimum
+    { true, "pass", 0.1, { 1.0, 12.0, 2.0, 3.0 }, { 0.0, -0.2, 0.0, 0.0 } },       // one disagrees below 12 mm
+    { true, "pass", -1.0, { nan, nan, nan, nan }, { nan, nan, nan, nan } },        // the reference failed
+  };
+  const std::vector<Evidence> pet{
+    { true, "pass", 0.2, { 0.5, 0.5, 20.0, 0.5 }, { 0.0, 0.0, -0.01, 0.0 } },
+    { false, "suspect", 20.0, { 0.5, 0.5, 0.5, 0.5 }, { 0.0, 0.0, 0.0, 0.0 } }, // the reference drifted
+  };
+  writeStudy("ct-study", "ct.nii.gz", ct, true);
+  writeStudy("sub/pet-study", "pet.mha", pet, true);
+  writeStudy("no-qa", "ct.nii.gz", ct, false);
+  writeStudy(".hidden", "ct.nii.gz", ct, true);
+
+  const auto studies = tsallis::FindQualityStudies(root.string());
+  ASSERT_EQ(studies.size(), 2u);
+  EXPECT_EQ(studies[0].directory, "ct-study");
+  EXPECT_EQ(studies[0].modality, "ct");
+  EXPECT_EQ(studies[1].directory, "sub/pet-study");
+  EXPECT_EQ(studies[1].modality, "pet");
+  ASSERT_EQ(studies[0].rows.size(), 5u);
+
+  const tsallis::QualityRule rule; // 15 mm, 0.001, 2
+  auto                       c = tsallis::CountQuality(studies[0].rows, rule);
+  EXPECT_EQ(c.failures, 3u);
+  EXPECT_EQ(c.failuresFlagged, 2u);
+  EXPECT_EQ(c.successes, 2u);
+  EXPECT_EQ(c.successesFlagged, 1u); // the failed reference
+  EXPECT_EQ(c.verdictsChanged, 1u);  // ... recorded as pass
+  c = tsallis::CountQuality(studies[0].rows, tsallis::QualityRule{ 45.0, 0.001, 2 });
+  EXPECT_EQ(c.failuresFlagged, 0u); // one restart beyond 45 mm, none better beyond it
+  c = tsallis::CountQuality(studies[0].rows, tsallis::QualityRule{ 10.0, 0.001, 1 });
+  EXPECT_EQ(c.failuresFlagged, 2u);
+  EXPECT_EQ(c.successesFlagged, 2u);
+  c = tsallis::CountQuality(studies[1].rows, rule);
+  EXPECT_EQ(c.failuresFlagged, 1u);
+  EXPECT_EQ(c.successesFlagged, 0u);
+  EXPECT_EQ(c.verdictsChanged, 0u);
+
+  const auto        points = tsallis::QualityRocCurves(studies, rule, { 1, 2 });
+  const std::size_t sweep = tsallis::QualityRocDistances().size() + 1; // and the rule's 15 mm
+  ASSERT_EQ(points.size(), 2 * 2 * sweep);
+  for (std::size_t i = 1; i < points.size(); ++i)
+  {
+    if (i % sweep == 0)
+    {
+      continue; // the next curve
+    }
+    EXPECT_GT(points[i].rule.distanceMm, points[i - 1].rule.distanceMm);
+    EXPECT_LE(points[i].counts.failuresFlagged, points[i - 1].counts.failuresFlagged);
+    EXPECT_LE(points[i].counts.successesFlagged, points[i - 1].counts.successesFlagged);
+  }
+  bool sawRule = false;
+  for (const auto & p : points)
+  {
+    if (p.modality == "ct" && p.rule.disagreements == 2 && p.rule.distanceMm == 15.0)
+    {
+      sawRule = true;
+      EXPECT_EQ(p.counts.failuresFlagged, 2u);
+      EXPECT_EQ(p.counts.successesFlagged, 1u);
+    }
+  }
+  EXPECT_TRUE(sawRule);
+  const std::string rocCsv = tsallis::FormatQualityRocCsv(points);
+  EXPECT_EQ(static_cast<std::size_t>(std::count(rocCsv.begin(), rocCsv.end(), '\n')), points.size() + 1);
+  EXPECT_NE(rocCsv.find("\nct,15,0.001,2,3,2,2,1,0.6666666666666666,0.5\n"), std::string::npos) << rocCsv;
+  const auto  chart = tsallis::MakeQualityRocChart(points, rule);
+  std::size_t legend = 0;
+  for (const auto & s : chart.Series)
+  {
+    legend += s.InLegend ? 1 : 0;
+  }
+  EXPECT_EQ(legend, 2u * 2u + 1u); // a curve per modality and count, and the rule's crosses once
+
+  const std::string section = tsallis::FormatQualityValidation(studies, rule);
+  EXPECT_NE(section.find("| CT | all | 2/3 (0.667) | 1/2 (0.500) |"), std::string::npos) << section;
+  EXPECT_NE(section.find("| PET | sub/pet-study | 1/1 (1.000) | 0/1 (0.000) |"), std::string::npos) << section;
+  EXPECT_NE(section.find("| CT | NMI |"), std::string::npos) << section;
+  EXPECT_NE(section.find("1 rows have a recorded verdict other than the rule's"), std::string::npos) << section;
+  EXPECT_TRUE(tsallis::FormatQualityValidation({}, rule).empty());
+  const std::string report = tsallis::GenerateReport(root.string(), "t", rule);
+  EXPECT_NE(report.find("## QA verdict validation"), std::string::npos);
+  EXPECT_NE(report.find("(#qa-verdict-validation)"), std::string::npos);
 }
 
 TEST(TsallisCaptureRange, BadArgumentsAreUsageErrors)

@@ -276,7 +276,7 @@ RegisterAndCheck(const tsallis::Phantom & phantom, const std::string & metric)
   c.error = MovingCornerErrors(c.registration, phantom.ctTruth, phantom.ct.image).mean;
   tsallis::QualityCheckOptions check;
   check.enabled = true;
-  c.qa = tsallis::CheckRegistration<3>(phantom.mr.image, phantom.ct.image, options, c.registration, check);
+  c.qa = tsallis::CheckRegistration<3>(phantom.mr.image, options, c.registration, check);
   std::cout << "[qa] " << metric << ": corner error " << c.error << " mm, verdict " << c.qa.verdict << " ("
             << c.qa.reason << "), spread " << c.qa.spreadMm << " mm, gap " << c.qa.similarityGap << ", "
             << c.qa.disagreements << " disagreeing, check " << c.qa.seconds << " s against " << c.registration.seconds

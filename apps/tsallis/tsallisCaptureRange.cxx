@@ -1088,7 +1088,7 @@ RunCaptureRow(const CaptureImageType * fixed, const CaptureImageType * moving, c
     if (options.quality.enabled)
     {
       row.hasQa = true;
-      const auto qa = CheckRegistration<3>(images.fixed, images.moving, r, result, options.quality);
+      const auto qa = CheckRegistration<3>(images.fixed, r, result, options.quality);
       row.qaVerdict = qa.verdict;
       row.qaSpreadMm = qa.spreadMm;
       row.qaGap = qa.similarityGap;

@@ -1044,7 +1044,7 @@ RegisterMeasure(const ClinicalPair & pair, const Gold & gold, const StudyImageTy
     WriteTextFile((out / "tracking" / (name + ".csv")).string(), trackCsv);
     if (settings.quality.enabled)
     {
-      const auto qa = CheckRegistration<3>(fixed, moving, options, result, settings.quality);
+      const auto qa = CheckRegistration<3>(fixed, options, result, settings.quality);
       row.hasQa = true;
       row.qaVerdict = qa.verdict;
       row.qaSpreadMm = qa.spreadMm;

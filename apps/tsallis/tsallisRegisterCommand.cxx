@@ -212,7 +212,7 @@ Register(const tsallis::ArgumentParser & parser, tsallis::RegistrationOptions op
     }
     try
     {
-      qa = tsallis::CheckRegistration<VDimension>(fixed, moving, options, result, quality);
+      qa = tsallis::CheckRegistration<VDimension>(fixed, options, result, quality);
     }
     catch (const itk::ExceptionObject & e)
     {

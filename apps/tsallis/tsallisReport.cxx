@@ -18,6 +18,7 @@
 #include "tsallisReport.h"
 
 #include "tsallisCommon.h"
+#include "tsallisQualityValidation.h"
 #include "tsallisText.h"
 
 #include <algorithm>
@@ -66,32 +67,6 @@ RebaseLinks(const std::string & markdown, const std::string & prefix)
     begin = m[0].second;
   }
   out.append(begin, markdown.cend());
-  return out;
-}
-
-std::string
-JsonString(const std::string & json, const std::string & key)
-{
-  const std::regex re("\"" + key + "\"\\s*:\\s*\"((?:[^\"\\\\]|\\\\.)*)\"");
-  std::smatch      m;
-  if (!std::regex_search(json, m, re))
-  {
-    return std::string();
-  }
-  std::string       out;
-  const std::string raw = m[1].str();
-  for (std::size_t i = 0; i < raw.size(); ++i)
-  {
-    if (raw[i] == '\\' && i + 1 < raw.size())
-    {
-      ++i;
-      out += raw[i] == 'n' ? ' ' : raw[i];
-    }
-    else
-    {
-      out += raw[i];
-    }
-  }
   return out;
 }
 
@@ -190,13 +165,14 @@ namespace
 struct StudyFiles
 {
   std::vector<std::string> json, overlapCsv, overlapPeaks, capture, clinical, clinicalCsv;
-  std::vector<std::string> overlapPng, capturePng, trackingPng, overlayPng, otherPng;
+  std::vector<std::string> overlapPng, capturePng, trackingPng, overlayPng, qaPng, otherPng;
 
   bool
   Empty() const
   {
     return json.empty() && overlapCsv.empty() && overlapPeaks.empty() && capture.empty() && clinical.empty() &&
-           overlapPng.empty() && capturePng.empty() && trackingPng.empty() && overlayPng.empty() && otherPng.empty();
+           overlapPng.empty() && capturePng.empty() && trackingPng.empty() && overlayPng.empty() && qaPng.empty() &&
+           otherPng.empty();
   }
   bool
   HasOverlap() const
@@ -263,7 +239,11 @@ SortFile(const std::string & f, StudyFiles & out)
   }
   else if (EndsWith(f, ".png"))
   {
-    if (b.rfind("tracking_", 0) == 0)
+    if (f == ReportQualityRocPng)
+    {
+      out.qaPng.push_back(f);
+    }
+    else if (b.rfind("tracking_", 0) == 0)
     {
       out.trackingPng.push_back(f);
     }
@@ -458,7 +438,7 @@ WriteClinicalSection(std::ostringstream & os, const fs::path & root, StudyFiles 
 }
 
 void
-WriteContents(std::ostringstream & os, const StudyFiles & files)
+WriteContents(std::ostringstream & os, const StudyFiles & files, bool hasQuality)
 {
   os << "## Contents\n\n";
   if (!files.json.empty())
@@ -476,6 +456,10 @@ WriteContents(std::ostringstream & os, const StudyFiles & files)
   if (files.HasClinical())
   {
     os << "- [Experiment 3: clinical accuracy](#experiment-3-clinical-accuracy)\n";
+  }
+  if (hasQuality)
+  {
+    os << "- [QA verdict validation](#qa-verdict-validation)\n";
   }
   if (!files.otherPng.empty())
   {
@@ -495,7 +479,7 @@ WriteStudiesRun(std::ostringstream & os, const fs::path & root, const StudyFiles
     os << "- [" << j << "](" << j << ")";
     for (const char * key : { "experiment", "command", "date", "description" })
     {
-      const std::string v = JsonString(text, key);
+      const std::string v = JsonStringMember(text, key);
       if (!v.empty())
       {
         os << "; " << key << ": " << v;
@@ -508,7 +492,7 @@ WriteStudiesRun(std::ostringstream & os, const fs::path & root, const StudyFiles
 } // namespace
 
 std::string
-GenerateReport(const std::string & directory, const std::string & title)
+GenerateReport(const std::string & directory, const std::string & title, const QualityRule & rule)
 {
   if (!fs::is_directory(directory))
   {
@@ -516,6 +500,7 @@ GenerateReport(const std::string & directory, const std::string & title)
   }
   const fs::path root(directory);
   StudyFiles     files = FindStudyFiles(root);
+  const auto     studies = FindQualityStudies(directory);
   if (files.Empty())
   {
     throw InputError("the study directory '" + directory + "' holds no table, metadata or figure to report");
@@ -532,7 +517,7 @@ GenerateReport(const std::string & directory, const std::string & title)
         "Registration\": (1) the half-circle overlap simulation, (2) the capture range, (3) the clinical "
         "(RIRE) accuracy experiment. Every figure sits under the table it draws; links are relative to this "
         "file.\n\n";
-  WriteContents(os, files);
+  WriteContents(os, files, !studies.empty());
   if (!files.json.empty())
   {
     WriteStudiesRun(os, root, files);
@@ -549,6 +534,18 @@ GenerateReport(const std::string & directory, const std::string & title)
   {
     WriteClinicalSection(os, root, files);
   }
+  if (!studies.empty())
+  {
+    os << "## QA verdict validation\n\n" << FormatQualityValidation(studies, rule);
+    if (fs::is_regular_file(root / ReportQualityRocCsv))
+    {
+      os << "ROC points: [" << ReportQualityRocCsv << "](" << ReportQualityRocCsv << ").\n\n";
+    }
+    os << PlaceFigures(files.qaPng, [](const std::string &) {
+      return std::string("Failures flagged against successes flagged as the distance threshold sweeps, one line "
+                         "per modality and number of disagreeing restarts; the upper left corner is the ideal.");
+    });
+  }
   if (!files.otherPng.empty())
   {
     os << "## Other figures\n\n" << Images(files.otherPng);
@@ -557,9 +554,9 @@ GenerateReport(const std::string & directory, const std::string & title)
 }
 
 std::string
-WriteReport(const std::string & directory, const std::string & title)
+WriteReport(const std::string & directory, const std::string & title, const QualityRule & rule)
 {
-  const std::string text = GenerateReport(directory, title);
+  const std::string text = GenerateReport(directory, title, rule);
   const std::string path = (fs::path(directory) / "report.md").string();
   WriteTextFile(path, text);
   return path;

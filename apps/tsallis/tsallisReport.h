@@ -22,10 +22,15 @@
 //  - experiment 1 (overlap): overlap_peaks.csv as a table, overlap.csv linked, PNGs whose path contains "overlap";
 //  - experiment 2 (capture range): every *capture*.md included (headings demoted), PNGs with "capture" in the path;
 //  - experiment 3 (clinical): clinical.md included (headings demoted), tracking_*.png and overlay_*.png;
+//  - the QA verdict's validation (tsallisQualityValidation.h) when capture-range studies ran with --qa: the counts
+//    per modality, study, measure and field of view, decided from the rows' evidence under a rule, with the ROC
+//    files the report command writes (qa_roc.csv, qa_roc.png);
 //  - any other PNG under "Other figures".
 // The report itself and hidden files are skipped.
 #ifndef tsallisReport_h
 #define tsallisReport_h
+
+#include "tsallisQualityValidation.h"
 
 #include <string>
 #include <vector>
@@ -36,11 +41,17 @@ namespace tsallis
 /** The Markdown page for a study directory. Throws InputError when the directory does not exist or holds nothing
  * to report. */
 std::string
-GenerateReport(const std::string & directory, const std::string & title = "TsallisRegistration study report");
+GenerateReport(const std::string & directory, const std::string & title = "TsallisRegistration study report",
+               const QualityRule & rule = QualityRule());
 
 /** GenerateReport and write it atomically as DIR/report.md; returns the path written. */
 std::string
-WriteReport(const std::string & directory, const std::string & title = "TsallisRegistration study report");
+WriteReport(const std::string & directory, const std::string & title = "TsallisRegistration study report",
+            const QualityRule & rule = QualityRule());
+
+/** The QA ROC files the report command writes into the study directory. */
+constexpr const char * ReportQualityRocCsv = "qa_roc.csv";
+constexpr const char * ReportQualityRocPng = "qa_roc.png";
 
 /** A CSV text as a Markdown table (at most maxRows data rows; a note says how many were left out). */
 std::string

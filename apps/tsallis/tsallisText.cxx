@@ -3,6 +3,8 @@
  *=========================================================================*/
 #include "tsallisText.h"
 
+#include <regex>
+
 namespace tsallis
 {
 
@@ -82,6 +84,32 @@ CsvField(const std::string & text)
     }
   }
   return out + "\"";
+}
+
+std::string
+JsonStringMember(const std::string & json, const std::string & key)
+{
+  const std::regex re("\"" + key + "\"\\s*:\\s*\"((?:[^\"\\\\]|\\\\.)*)\"");
+  std::smatch      m;
+  if (!std::regex_search(json, m, re))
+  {
+    return std::string();
+  }
+  std::string       out;
+  const std::string raw = m[1].str();
+  for (std::size_t i = 0; i < raw.size(); ++i)
+  {
+    if (raw[i] == '\\' && i + 1 < raw.size())
+    {
+      ++i;
+      out += raw[i] == 'n' ? ' ' : raw[i];
+    }
+    else
+    {
+      out += raw[i];
+    }
+  }
+  return out;
 }
 
 } // namespace tsallis

@@ -1,6 +1,7 @@
 /*=========================================================================
  *  Small text helpers shared by the subcommands of the tsallis tool:
- *  trimming, splitting and CSV fields (RFC 4180 quoting). No ITK, no VTK.
+ *  trimming, splitting, CSV fields (RFC 4180 quoting) and string members of the tool's own JSON records. No ITK,
+ *  no VTK.
  *=========================================================================*/
 #ifndef tsallisText_h
 #define tsallisText_h
@@ -30,6 +31,11 @@ SplitCsvLine(const std::string & line);
  * without a newline. */
 std::string
 CsvField(const std::string & text);
+
+/** The first string member named key anywhere in a JSON text written by the tool (escapes undone, a \n as a space);
+ * empty when there is none. Not a JSON parser: for the tool's own records (study options, metadata). */
+std::string
+JsonStringMember(const std::string & json, const std::string & key);
 
 } // namespace tsallis
 

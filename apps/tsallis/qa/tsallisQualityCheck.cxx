@@ -43,6 +43,12 @@ AddQualityCheckOptions(ArgumentParser & parser, bool withFailOnSuspect)
   }
   parser.AddOption("qa-restarts", "K", "perturbed restarts of the check", "4");
   parser.AddOption("qa-perturbation", "MM", "the perturbation: MM mm of translation and MM degrees of rotation", "15");
+  AddQualityRuleOptions(parser);
+}
+
+void
+AddQualityRuleOptions(ArgumentParser & parser)
+{
   parser.AddOption("qa-distance",
                    "MM",
                    "a restart that ends farther than MM mm (mean at the fixed image's corners) "
@@ -143,9 +149,8 @@ QualityCheckRestartOptions(const RegistrationOptions & options, const Registrati
 
 template <unsigned int VDimension>
 QualityCheckResult
-CheckRegistration(const itk::Image<float, VDimension> * fixed, const itk::Image<float, VDimension> * moving,
-                  const RegistrationOptions & options, const RegistrationResult & result,
-                  const QualityCheckOptions & check)
+CheckRegistration(const itk::Image<float, VDimension> * fixed, const RegistrationOptions & options,
+                  const RegistrationResult & result, const QualityCheckOptions & check)
 {
   VerifyQualityCheckOptions(check);
   using CheckType = itk::RegistrationQualityCheck<VDimension>;
@@ -182,7 +187,6 @@ CheckRegistration(const itk::Image<float, VDimension> * fixed, const itk::Image<
   {
     throw std::invalid_argument("the QA check needs the registration's pre-processed images");
   }
-  (void)moving;
   const RegistrationOptions restartOptions = QualityCheckRestartOptions(options, result);
   // Voxels finer than half the restart level are resampled once (anti-aliased) to half of it: every restart then
   // smooths and samples the smaller images (the fast preset's 2 mm voxels are kept as they are).
@@ -294,9 +298,9 @@ QualityCheckJson(const QualityCheckResult & r, const QualityCheckOptions & o, do
 }
 
 template QualityCheckResult
-CheckRegistration<2>(const itk::Image<float, 2> *, const itk::Image<float, 2> *, const RegistrationOptions &,
-                     const RegistrationResult &, const QualityCheckOptions &);
+CheckRegistration<2>(const itk::Image<float, 2> *, const RegistrationOptions &, const RegistrationResult &,
+                     const QualityCheckOptions &);
 template QualityCheckResult
-CheckRegistration<3>(const itk::Image<float, 3> *, const itk::Image<float, 3> *, const RegistrationOptions &,
-                     const RegistrationResult &, const QualityCheckOptions &);
+CheckRegistration<3>(const itk::Image<float, 3> *, const RegistrationOptions &, const RegistrationResult &,
+                     const QualityCheckOptions &);
 } // namespace tsallis

@@ -71,6 +71,11 @@ struct QualityCheckResult
 void
 AddQualityCheckOptions(ArgumentParser & parser, bool withFailOnSuspect);
 
+/** Declares the verdict's thresholds alone: --qa-distance, --qa-gap, --qa-disagreements (also for 'tsallis report',
+ * which decides recorded evidence again). */
+void
+AddQualityRuleOptions(ArgumentParser & parser);
+
 /** Reads them (enabled by --qa, or by --fail-on-suspect). Throws UsageError for values out of range. */
 QualityCheckOptions
 ReadQualityCheckOptions(const ArgumentParser & parser, bool withFailOnSuspect);
@@ -96,24 +101,24 @@ RegistrationOptions
 QualityCheckRestartOptions(const RegistrationOptions & options, const RegistrationResult & result);
 
 /** Runs the check of a result of RegisterImages<VDimension>(fixed, moving, options, ...): distances at the corner
- * voxel centres of the fixed image, perturbations about its centre, restarts on the result's pre-processed images.
+ * voxel centres of the fixed image, perturbations about its centre, restarts on the result's pre-processed images
+ * (so the moving image itself is not needed).
  * Throws std::invalid_argument for bad options. */
 template <unsigned int VDimension>
 QualityCheckResult
-CheckRegistration(const itk::Image<float, VDimension> * fixed, const itk::Image<float, VDimension> * moving,
-                  const RegistrationOptions & options, const RegistrationResult & result,
-                  const QualityCheckOptions & check);
+CheckRegistration(const itk::Image<float, VDimension> * fixed, const RegistrationOptions & options,
+                  const RegistrationResult & result, const QualityCheckOptions & check);
 
 /** The JSON object of 'register --output-json': verdict, reason, evidence, restarts and times. */
 Json
 QualityCheckJson(const QualityCheckResult & result, const QualityCheckOptions & options, double registrationSeconds);
 
 extern template QualityCheckResult
-CheckRegistration<2>(const itk::Image<float, 2> *, const itk::Image<float, 2> *, const RegistrationOptions &,
-                     const RegistrationResult &, const QualityCheckOptions &);
+CheckRegistration<2>(const itk::Image<float, 2> *, const RegistrationOptions &, const RegistrationResult &,
+                     const QualityCheckOptions &);
 extern template QualityCheckResult
-CheckRegistration<3>(const itk::Image<float, 3> *, const itk::Image<float, 3> *, const RegistrationOptions &,
-                     const RegistrationResult &, const QualityCheckOptions &);
+CheckRegistration<3>(const itk::Image<float, 3> *, const RegistrationOptions &, const RegistrationResult &,
+                     const QualityCheckOptions &);
 } // namespace tsallis
 
 #endif
