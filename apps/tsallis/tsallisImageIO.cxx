@@ -552,14 +552,30 @@ CheckNiftiHeader(const std::string & path)
     std::memcpy(&value, header.data() + offset, 2);
     return static_cast<std::int16_t>(swap ? static_cast<std::uint16_t>((value >> 8) | (value << 8)) : value);
   };
-  bool swap = false;
-  if (read32(0, false) != 348)
+  // The byte order as the NIfTI library decides it: by dim[0] (1 to 7 in the file's order) when it is not 0, by
+  // sizeof_hdr (348) otherwise; a file whose sizeof_hdr is not 348 in either order is still read when dim[0] is
+  // valid (found by the image-nii fuzz harness: such a file skipped these checks and aborted the process in vnl).
+  bool       swap = false;
+  const auto dim0 = read16(40, false);
+  const auto dim0Swapped = read16(40, true);
+  if (dim0 != 0)
   {
-    swap = true;
+    if (dim0 < 1 || dim0 > 7)
+    {
+      if (dim0Swapped < 1 || dim0Swapped > 7)
+      {
+        return; // not NIfTI to the NIfTI library
+      }
+      swap = true;
+    }
+  }
+  else if (read32(0, false) != 348)
+  {
     if (read32(0, true) != 348)
     {
       return; // not NIfTI
     }
+    swap = true;
   }
   const auto readFloat = [&read32, swap](std::size_t offset) {
     const std::uint32_t bits = read32(offset, swap);
