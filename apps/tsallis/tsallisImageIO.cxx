@@ -632,6 +632,68 @@ CheckNiftiHeader(const std::string & path)
                        "; the orientation and scaling fields must be finite numbers");
     }
   }
+  // ITK's NIfTI reader takes the direction cosines from an SVD (vnl, in float) of the 3 x 3 part of the orientation
+  // matrices: one with subnormal or huge entries made that SVD run for ever (found by the image-nii fuzz harness:
+  // a pixdim of 3e-45, an srow entry of 3e38). Each entry, as the NIfTI library computes it, must be 0 or between
+  // the smallest normal float and 1e9 mm.
+  const auto plausible = [](double v) {
+    return v == 0.0 || (std::abs(v) >= std::numeric_limits<float>::min() && std::abs(v) <= 1e9);
+  };
+  const auto refuseMatrix = [&](const char * which, int row, int column, double v) {
+    throw InputError("cannot read image '" + path + "': its NIfTI " + which + " matrix has the entry " +
+                     text(float(v)) + " in row " + std::to_string(row + 1) + ", column " + std::to_string(column + 1) +
+                     "; each must be 0 or between " + text(std::numeric_limits<float>::min()) + " and 1e9 mm");
+  };
+  if (qform)
+  {
+    // nifti_quatern_to_mat44: a unit quaternion from (b, c, d), the spacings (a non-positive one taken as 1), qfac.
+    double b = readFloat(256), c = readFloat(260), d = readFloat(264);
+    double a = 1.0 - (b * b + c * c + d * d);
+    if (a < 1e-7)
+    {
+      a = 1.0 / std::sqrt(b * b + c * c + d * d);
+      b *= a;
+      c *= a;
+      d *= a;
+      a = 0.0;
+    }
+    else
+    {
+      a = std::sqrt(a);
+    }
+    const auto spacing = [&](int k) {
+      const double v = readFloat(76 + 4 * static_cast<std::size_t>(k));
+      return v > 0.0 ? v : 1.0;
+    };
+    const double qfac = readFloat(76) < 0.0 ? -1.0 : 1.0;
+    const double dx = spacing(1), dy = spacing(2), dz = spacing(3) * qfac;
+    const double m[3][3] = {
+      { (a * a + b * b - c * c - d * d) * dx, 2 * (b * c - a * d) * dy, 2 * (b * d + a * c) * dz },
+      { 2 * (b * c + a * d) * dx, (a * a + c * c - b * b - d * d) * dy, 2 * (c * d - a * b) * dz },
+      { 2 * (b * d - a * c) * dx, 2 * (c * d + a * b) * dy, (a * a + d * d - c * c - b * b) * dz }
+    };
+    for (int i = 0; i < 3; ++i)
+    {
+      for (int j = 0; j < 3; ++j)
+      {
+        if (!plausible(static_cast<float>(m[i][j])))
+        {
+          refuseMatrix("qform", i, j, m[i][j]);
+        }
+      }
+    }
+  }
+  for (int i = 0; sform && i < 3; ++i)
+  {
+    for (int j = 0; j < 3; ++j)
+    {
+      const float v = readFloat(280 + 16 * static_cast<std::size_t>(i) + 4 * static_cast<std::size_t>(j));
+      if (!plausible(v))
+      {
+        refuseMatrix("sform", i, j, v);
+      }
+    }
+  }
 }
 
 /** What ITK's readers would accept silently, refuse with a misleading message, or crash on; an empty file. */

@@ -418,6 +418,41 @@ public:
       }
       directory = CheckDirectory(directory, page);
     }
+    // ITK reads the pages of a multi-page TIFF (all but reduced-resolution and mask pages) as the slices of one volume
+    // with the first page's geometry, each row into a buffer of its own page's row size: a page of another width or
+    // sample layout was copied past that buffer's end (AddressSanitizer heap-buffer-overflow in
+    // TIFFImageIO::ReadGenericImage, found by the image-tif fuzz harness).
+    const PageLayout * first = nullptr;
+    for (std::size_t page = 0; page < m_Pages.size(); ++page)
+    {
+      const PageLayout & layout = m_Pages[page];
+      if (layout.ignored)
+      {
+        continue;
+      }
+      if (first == nullptr)
+      {
+        first = &layout;
+        continue;
+      }
+      const char *        what[] = { "width",           "height",
+                                     "bits per sample", "samples per pixel",
+                                     "sample format",   "planar configuration" };
+      const std::uint64_t mine[] = { layout.width,           layout.height,       layout.bitsPerSample,
+                                     layout.samplesPerPixel, layout.sampleFormat, layout.planar };
+      const std::uint64_t theirs[] = { first->width,           first->height,       first->bitsPerSample,
+                                       first->samplesPerPixel, first->sampleFormat, first->planar };
+      for (std::size_t k = 0; k < 6; ++k)
+      {
+        if (mine[k] != theirs[k])
+        {
+          Refuse(m_Path,
+                 "its " + DirectoryName(static_cast<unsigned int>(page)) + " has " + what[k] + " " +
+                   std::to_string(mine[k]) + ", the first page " + std::to_string(theirs[k]) +
+                   ": the pages of a TIFF volume must share their size and sample layout");
+        }
+      }
+    }
   }
 
 private:
@@ -452,6 +487,19 @@ private:
     }
     return value;
   }
+
+  /** What ITK takes from a page to read it as a slice (TIFF's defaults for the optional tags; 0: no width or height).
+   */
+  struct PageLayout
+  {
+    std::uint64_t width{ 0 };
+    std::uint64_t height{ 0 };
+    std::uint64_t bitsPerSample{ 1 };
+    std::uint64_t samplesPerPixel{ 1 };
+    std::uint64_t sampleFormat{ 1 };
+    std::uint64_t planar{ 1 };
+    bool          ignored{ false }; ///< a reduced-resolution or mask page (NewSubfileType bit 0 or 2), which ITK skips
+  };
 
   /** Where the directory's entry of tag lists its values: the offsets or byte counts of the strips or tiles. */
   struct Entry
@@ -512,7 +560,8 @@ private:
       Truncated("its " + name + " (" + std::to_string(entries) + " entries at byte " + std::to_string(offset) +
                 ") ends after the end of the file (" + std::to_string(m_Size) + " bytes)");
     }
-    Entry stripOffsets, stripCounts, tileOffsets, tileCounts;
+    Entry      stripOffsets, stripCounts, tileOffsets, tileCounts;
+    PageLayout layout;
     for (std::uint64_t e = 0; e < entries; ++e)
     {
       const std::uint64_t at = offset + countBytes + e * entryBytes;
@@ -521,10 +570,51 @@ private:
       entry.type = static_cast<std::uint16_t>(Unsigned(at + 2, 2));
       entry.count = Unsigned(at + 4, m_Big ? 8 : 4);
       const std::uint64_t valueField = at + 4 + (m_Big ? 8 : 4);
-      const std::size_t   width = entry.type == 3 ? 2 : entry.type == 4 ? 4 : 8;
+      const std::size_t   width = TypeWidth(entry.type);
       entry.valueOffset = entry.count * width <= inlineBytes ? valueField : Unsigned(valueField, inlineBytes);
+      // ITK copies an ASCII value up to its NUL (strlen), whatever its count: every ASCII value must end with one
+      // inside the file (found by the image-tif fuzz harness: a 1-character tag without it was read past its end).
+      if (entry.type == 2 && entry.count > 0 &&
+          (entry.count > m_Size || entry.valueOffset > m_Size - entry.count ||
+           Bytes(entry.valueOffset + entry.count - 1, 1) != std::string(1, '\0')))
+      {
+        Refuse(m_Path,
+               "it is not a valid TIFF file (the text of tag " + std::to_string(tag) + " in its " + name +
+                 " does not end with the NUL character TIFF requires, or ends after the end of the file)");
+      }
+      const auto first = [&]() -> std::uint64_t {
+        if ((entry.type != 3 && entry.type != 4) || entry.count == 0 || entry.valueOffset > m_Size ||
+            m_Size - entry.valueOffset < width)
+        {
+          Refuse(m_Path,
+                 "it is not a valid TIFF file (tag " + std::to_string(tag) + " of its " + name +
+                   " is not a SHORT or LONG value inside the file)");
+        }
+        return Unsigned(entry.valueOffset, width);
+      };
       switch (tag)
       {
+        case 254:
+          layout.ignored = (first() & 5u) != 0;
+          break;
+        case 256:
+          layout.width = first();
+          break;
+        case 257:
+          layout.height = first();
+          break;
+        case 258:
+          layout.bitsPerSample = first();
+          break;
+        case 277:
+          layout.samplesPerPixel = first();
+          break;
+        case 284:
+          layout.planar = first();
+          break;
+        case 339:
+          layout.sampleFormat = first();
+          break;
         case 273:
           stripOffsets = entry;
           break;
@@ -541,11 +631,13 @@ private:
           // ITK 5.2's TIFF reader copies the 20 bytes TIFF gives a DateTime ("YYYY:MM:DD HH:MM:SS" and a NUL) from
           // libtiff's copy of the tag, whatever its length: a shorter one was read past its end (AddressSanitizer
           // heap-buffer-overflow in TIFFImageIO::ReadTIFFTags, found by the image-tif fuzz harness).
-          if (entry.type == 2 && entry.count != 20)
+          // A DateTime of another type (a SHORT, found by the harness) was copied the same way.
+          if (entry.type != 2 || entry.count != 20)
           {
             Refuse(m_Path,
                    "it is not a valid TIFF file (the DateTime of its " + name + " has " + std::to_string(entry.count) +
-                     " characters, not the 20 TIFF requires)");
+                     (entry.type == 2 ? " characters" : " values of type " + std::to_string(entry.type)) +
+                     ", not the 20 characters TIFF requires)");
           }
           break;
         default:
@@ -567,14 +659,41 @@ private:
                   std::to_string(m_Size) + " bytes)");
       }
     }
+    m_Pages.push_back(layout);
     return Unsigned(end - inlineBytes, inlineBytes);
   }
 
-  std::string    m_Path;
-  std::ifstream  m_In;
-  std::uintmax_t m_Size;
-  bool           m_LittleEndian{ true };
-  bool           m_Big{ false };
+  /** Bytes per value of a TIFF field type (BYTE, ASCII, SBYTE, UNDEFINED: 1; SHORT, SSHORT: 2; LONG, SLONG, FLOAT,
+   * IFD: 4; the others, RATIONAL, DOUBLE and the 64-bit types: 8). */
+  static std::size_t
+  TypeWidth(std::uint16_t type)
+  {
+    switch (type)
+    {
+      case 1:
+      case 2:
+      case 6:
+      case 7:
+        return 1;
+      case 3:
+      case 8:
+        return 2;
+      case 4:
+      case 9:
+      case 11:
+      case 13:
+        return 4;
+      default:
+        return 8;
+    }
+  }
+
+  std::string             m_Path;
+  std::ifstream           m_In;
+  std::uintmax_t          m_Size;
+  bool                    m_LittleEndian{ true };
+  bool                    m_Big{ false };
+  std::vector<PageLayout> m_Pages;
 };
 
 // ---------------------------------------------------------------------------------------------------------
