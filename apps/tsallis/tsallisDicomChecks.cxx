@@ -87,6 +87,14 @@ public:
     if (meta)
     {
       position = Walk(position, m_Size, explicitLittle, 0, Mode::MetaGroup);
+      if (m_MetaGroupEnd > m_Size)
+      {
+        // GDCM read on by the group length past the end and asserted ("Should not happen" in
+        // gdcm::ReadExplicitDataElement, found by the image-dcm fuzz harness).
+        throw DicomStructureError("its file meta information group length (0002,0000) reaches byte " +
+                                    std::to_string(m_MetaGroupEnd) + ", after the end of the file",
+                                  false);
+      }
       if (m_TransferSyntax.empty())
       {
         throw DicomStructureError("its file meta information (group 0002) gives no transfer syntax UID (0002,0010)",
@@ -107,6 +115,17 @@ public:
       syntax.explicitVR = IsVR(Bytes(4, 2));
     }
     Walk(position, m_Size, syntax, 0, Mode::ToEnd);
+    // GDCM clears the bits above BitsStored of 16-bit pixels only and asserts for any other allocation
+    // (gdcm::ImageCodec::DoOverlayCleanup, found by the image-dcm fuzz harness).
+    if (m_BitsAllocated > 0 && m_BitsStored > 0 &&
+        (m_BitsStored > m_BitsAllocated ||
+         (m_BitsStored < m_BitsAllocated && m_BitsAllocated != 8 && m_BitsAllocated != 16)))
+    {
+      throw DicomStructureError("its pixels have " + std::to_string(m_BitsStored) + " bits stored of " +
+                                  std::to_string(m_BitsAllocated) +
+                                  " allocated (0028,0101 and 0028,0100): fewer are readable only in 8 or 16 bits",
+                                false);
+    }
   }
 
 private:
@@ -271,6 +290,12 @@ private:
         "its data element " + tag + (vr.empty() ? "" : " (" + vr + ")") + " at byte " + std::to_string(position);
       const std::uint64_t value = position + header;
       const bool          pixelData = group == 0x7FE0 && element == 0x0010;
+      if (group == 0x0002 && vr == "SQ")
+      {
+        // GDCM asserts ("Should not happen", gdcm::ReadExplicitDataElement) on a sequence in the file meta
+        // information (found by the image-dcm fuzz harness).
+        throw DicomStructureError(what + " is a sequence in the file meta information, which holds none", false);
+      }
       if (length == undefinedLength)
       {
         if (pixelData && (vr.empty() || vr == "OB" || vr == "OW"))
@@ -303,6 +328,34 @@ private:
       {
         // GDCM reads an implicit VR (or UN) value that starts with an item as a sequence.
         Sequence(value, value + length, true, vr == "UN" ? implicitLittle : syntax, depth + 1, what);
+      }
+      if (group == 0x0028 && length >= 2 && (element == 0x0002 || (element >= 0x0100 && element <= 0x0103)))
+      {
+        // The pixel description, checked against GDCM's assertions below (of every data set, items included).
+        const std::uint16_t number = U16(value, syntax);
+        if (element == 0x0002 && number != 1 && number != 3 && number != 4)
+        {
+          // gdcm::PixelFormat::SetSamplesPerPixel asserts (found by the image-dcm fuzz harness).
+          throw DicomStructureError(what + " (samples per pixel) is " + std::to_string(number) + ", not 1, 3 or 4",
+                                    false);
+        }
+        if (element == 0x0103 && number > 1)
+        {
+          throw DicomStructureError(what + " (pixel representation) is " + std::to_string(number) + ", not 0 or 1",
+                                    false);
+        }
+        if (depth == 0 && element == 0x0100)
+        {
+          m_BitsAllocated = number;
+        }
+        if (depth == 0 && element == 0x0101)
+        {
+          m_BitsStored = number;
+        }
+      }
+      if (group == 0x0002 && element == 0x0000 && length == 4)
+      {
+        m_MetaGroupEnd = value + 4 + U32(value, elementSyntax); // GDCM reads the meta group by this length
       }
       if (group == 0x0002 && element == 0x0010)
       {
@@ -410,6 +463,9 @@ private:
   std::uint64_t  m_Elements{ 0 };
   unsigned int   m_MaximumDepth{ maximumDicomSequenceDepthWithoutPreamble };
   std::string    m_TransferSyntax;
+  std::uint64_t  m_MetaGroupEnd{ 0 };  ///< where (0002,0000) says the file meta information ends
+  std::uint16_t  m_BitsAllocated{ 0 }; ///< of the top-level data set, 0 when not given
+  std::uint16_t  m_BitsStored{ 0 };
 };
 } // namespace
 

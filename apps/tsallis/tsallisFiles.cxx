@@ -355,6 +355,20 @@ CheckTextTransformFile(const std::string & path)
   {
     return; // HDF5, Matlab: ITK's other transform readers
   }
+  // ITK's text reader parses a line's numbers with a stream that stops at a control character: a NUL inside a
+  // Parameters line left it fewer numbers than the line shows (AddressSanitizer heap-buffer-overflow in
+  // Euler3DTransform::SetParameters, found by the transform fuzz harness). A text transform is printable text.
+  for (std::size_t i = 0; i < text.size(); ++i)
+  {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f)
+    {
+      const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(i), '\n');
+      throw InputError("cannot read transform '" + path + "': line " + std::to_string(line) +
+                       " holds the control character " + std::to_string(static_cast<int>(c)) +
+                       "; a text transform file must be printable text");
+    }
+  }
   std::istringstream         in(text);
   std::string                line;
   TransformBaseType::Pointer current;
