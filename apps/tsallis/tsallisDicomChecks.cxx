@@ -4,7 +4,10 @@
 #include "tsallisDicomChecks.h"
 #include "tsallisBytes.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -126,6 +129,7 @@ public:
                                   " allocated (0028,0101 and 0028,0100): fewer are readable only in 8 or 16 bits",
                                 false);
     }
+    CheckRescale();
   }
 
 private:
@@ -344,6 +348,10 @@ private:
           throw DicomStructureError(what + " (pixel representation) is " + std::to_string(number) + ", not 0 or 1",
                                     false);
         }
+        if (depth == 0 && element == 0x0103)
+        {
+          m_Signed = number == 1;
+        }
         if (depth == 0 && element == 0x0100)
         {
           m_BitsAllocated = number;
@@ -352,6 +360,11 @@ private:
         {
           m_BitsStored = number;
         }
+      }
+      if (depth == 0 && group == 0x0028 && (element == 0x1052 || element == 0x1053) && length <= 64)
+      {
+        // Rescale intercept and slope (DS): the decimal text, parsed after the walk.
+        (element == 0x1052 ? m_Intercept : m_Slope) = Bytes(value, length);
       }
       if (group == 0x0002 && element == 0x0000 && length == 4)
       {
@@ -463,9 +476,86 @@ private:
   std::uint64_t  m_Elements{ 0 };
   unsigned int   m_MaximumDepth{ maximumDicomSequenceDepthWithoutPreamble };
   std::string    m_TransferSyntax;
-  std::uint64_t  m_MetaGroupEnd{ 0 };  ///< where (0002,0000) says the file meta information ends
-  std::uint16_t  m_BitsAllocated{ 0 }; ///< of the top-level data set, 0 when not given
-  std::uint16_t  m_BitsStored{ 0 };
+  /** ITK's GDCMImageIO asserts ("Pixel type larger than output type") when the integer type GDCM chooses for the
+   * rescaled values (gdcm::Rescaler::ComputeInterceptSlopePixelType: the smallest integer type holding the stored
+   * range times the slope plus the intercept, when both are whole numbers) is smaller than the stored pixel type
+   * (found by the image-dcm fuzz harness: 2 bits stored of 16, slope 0). A slope of 0 is refused, and so is a
+   * rescale whose values would fit a smaller integer type than the pixels'. */
+  void
+  CheckRescale() const
+  {
+    const auto number = [](const std::string & text, double & out) {
+      std::string trimmed = text;
+      while (!trimmed.empty() && (trimmed.back() == ' ' || trimmed.back() == '\0'))
+      {
+        trimmed.pop_back();
+      }
+      const auto first = trimmed.find_first_not_of(' ');
+      if (first == std::string::npos)
+      {
+        return false;
+      }
+      char * end = nullptr;
+      out = std::strtod(trimmed.c_str() + first, &end);
+      return end != nullptr && *end == '\0' && std::isfinite(out);
+    };
+    double     slope = 1.0;
+    double     intercept = 0.0;
+    const bool hasSlope = number(m_Slope, slope);
+    const bool hasIntercept = number(m_Intercept, intercept);
+    if (!hasSlope && !hasIntercept)
+    {
+      return;
+    }
+    if (slope == 0.0)
+    {
+      throw DicomStructureError("its rescale slope (0028,1053) is 0", false);
+    }
+    if ((slope == 1.0 && intercept == 0.0) || slope != std::floor(slope) || intercept != std::floor(intercept) ||
+        (m_BitsAllocated != 8 && m_BitsAllocated != 16 && m_BitsAllocated != 32))
+    {
+      return; // no rescale, or a floating-point one (a wider type than any stored integer)
+    }
+    const unsigned int stored =
+      m_BitsStored > 0 ? std::min<unsigned int>(m_BitsStored, m_BitsAllocated) : m_BitsAllocated;
+    const double low = m_Signed ? -std::ldexp(1.0, static_cast<int>(stored) - 1) : 0.0;
+    const double high =
+      m_Signed ? std::ldexp(1.0, static_cast<int>(stored) - 1) - 1.0 : std::ldexp(1.0, static_cast<int>(stored)) - 1.0;
+    const double a = slope * low + intercept;
+    const double b = slope * high + intercept;
+    const double lo = std::min(a, b);
+    const double hi = std::max(a, b);
+    // GDCM's order of scalar types: UINT8 < INT8 < UINT12 < INT12 < UINT16 < INT16 < UINT32 < INT32.
+    const auto rank = [](unsigned int bits, bool isSigned) {
+      return (bits == 8 ? 0 : bits == 16 ? 4 : 6) + (isSigned ? 1 : 0);
+    };
+    int fit = 8; // beyond INT32
+    if (lo >= 0.0)
+    {
+      fit = hi <= 255.0 ? rank(8, false) : hi <= 65535.0 ? rank(16, false) : hi <= 4294967295.0 ? rank(32, false) : 8;
+    }
+    else
+    {
+      fit = (lo >= -128.0 && hi <= 127.0)                 ? rank(8, true)
+            : (lo >= -32768.0 && hi <= 32767.0)           ? rank(16, true)
+            : (lo >= -2147483648.0 && hi <= 2147483647.0) ? rank(32, true)
+                                                          : 8;
+    }
+    if (fit < rank(m_BitsAllocated, m_Signed))
+    {
+      throw DicomStructureError("its rescale (slope " + m_Slope + ", intercept " + m_Intercept + ") maps its " +
+                                  std::to_string(stored) + "-bit pixels to a smaller integer type than they are " +
+                                  "stored in, which ITK's DICOM reader cannot read",
+                                false);
+    }
+  }
+
+  std::uint64_t m_MetaGroupEnd{ 0 }; ///< where (0002,0000) says the file meta information ends
+  bool          m_Signed{ false };
+  std::string   m_Slope;
+  std::string   m_Intercept;
+  std::uint16_t m_BitsAllocated{ 0 }; ///< of the top-level data set, 0 when not given
+  std::uint16_t m_BitsStored{ 0 };
 };
 } // namespace
 
