@@ -418,30 +418,29 @@ public:
       }
       directory = CheckDirectory(directory, page);
     }
-    // ITK reads the pages of a multi-page TIFF (all but reduced-resolution and mask pages) as the slices of one volume
-    // with the first page's geometry, each row into a buffer of its own page's row size: a page of another width or
-    // sample layout was copied past that buffer's end (AddressSanitizer heap-buffer-overflow in
-    // TIFFImageIO::ReadGenericImage, found by the image-tif fuzz harness).
-    const PageLayout * first = nullptr;
-    for (std::size_t page = 0; page < m_Pages.size(); ++page)
+    // ITK reads the pages of a multi-page TIFF as the slices of one volume with the first page's geometry, each row
+    // into a buffer of its own page's row size: a page of another width or sample layout was copied past that
+    // buffer's end (AddressSanitizer heap-buffer-overflow in TIFFImageIO::ReadGenericImage, found by the image-tif
+    // fuzz harness). It also skips reduced-resolution and mask pages but still takes the first page's geometry, which
+    // overflowed the same way: a multi-page TIFF may hold neither.
+    for (std::size_t page = 0; m_Pages.size() > 1 && page < m_Pages.size(); ++page)
     {
       const PageLayout & layout = m_Pages[page];
+      const PageLayout & first = m_Pages.front();
       if (layout.ignored)
       {
-        continue;
-      }
-      if (first == nullptr)
-      {
-        first = &layout;
-        continue;
+        Refuse(m_Path,
+               "its " + DirectoryName(static_cast<unsigned int>(page)) +
+                 " is a reduced-resolution or mask page (NewSubfileType " + std::to_string(layout.subfileType) +
+                 "), which a multi-page TIFF volume may not hold");
       }
       const char *        what[] = { "width",           "height",
                                      "bits per sample", "samples per pixel",
                                      "sample format",   "planar configuration" };
       const std::uint64_t mine[] = { layout.width,           layout.height,       layout.bitsPerSample,
                                      layout.samplesPerPixel, layout.sampleFormat, layout.planar };
-      const std::uint64_t theirs[] = { first->width,           first->height,       first->bitsPerSample,
-                                       first->samplesPerPixel, first->sampleFormat, first->planar };
+      const std::uint64_t theirs[] = { first.width,           first.height,       first.bitsPerSample,
+                                       first.samplesPerPixel, first.sampleFormat, first.planar };
       for (std::size_t k = 0; k < 6; ++k)
       {
         if (mine[k] != theirs[k])
@@ -498,6 +497,7 @@ private:
     std::uint64_t samplesPerPixel{ 1 };
     std::uint64_t sampleFormat{ 1 };
     std::uint64_t planar{ 1 };
+    std::uint64_t subfileType{ 0 };
     bool          ignored{ false }; ///< a reduced-resolution or mask page (NewSubfileType bit 0 or 2), which ITK skips
   };
 
@@ -595,7 +595,8 @@ private:
       switch (tag)
       {
         case 254:
-          layout.ignored = (first() & 5u) != 0;
+          layout.subfileType = first();
+          layout.ignored = (layout.subfileType & 5u) != 0;
           break;
         case 256:
           layout.width = first();
