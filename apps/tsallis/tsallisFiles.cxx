@@ -374,6 +374,7 @@ CheckTextTransformFile(const std::string & path)
   TransformBaseType::Pointer current;
   std::string                currentName;
   std::size_t                transforms = 0;
+  unsigned int               compositeDimension = 0; // of a CompositeTransform first in the file
   for (std::size_t lineNumber = 1; std::getline(in, line); ++lineNumber)
   {
     line = TrimmedText(line);
@@ -408,6 +409,24 @@ CheckTextTransformFile(const std::string & path)
       {
         throw InputError(where + ": '" + currentName +
                          "' is not a linear transform (the tool reads linear transforms and composites of them)");
+      }
+      // ITK's reader adds the transforms after a CompositeTransform to it without checking their dimension: one of
+      // another dimension was called as the composite's type (UndefinedBehaviorSanitizer in
+      // CompositeTransform::AddTransform, found by the transform fuzz harness).
+      const bool composite = name.rfind("CompositeTransform_", 0) == 0;
+      if (composite && transforms > 0)
+      {
+        throw InputError(where + ": a CompositeTransform may only be the first transform of the file");
+      }
+      if (composite)
+      {
+        compositeDimension = current->GetInputSpaceDimension();
+      }
+      else if (compositeDimension > 0 && (current->GetInputSpaceDimension() != compositeDimension ||
+                                          current->GetOutputSpaceDimension() != compositeDimension))
+      {
+        throw InputError(where + ": '" + currentName + "' is not a transform of the composite's dimension " +
+                         std::to_string(compositeDimension));
       }
       ++transforms;
       continue;
