@@ -361,6 +361,17 @@ private:
           m_BitsStored = number;
         }
       }
+      if (depth == 0 && group == 0x0008 && element == 0x0010 && length > 0)
+      {
+        // GDCM takes a non-empty recognition code (an ACR-NEMA element) as ACR-NEMA and asserts that it says so
+        // (gdcm::PixmapReader::ReadImageInternal, found by the image-dcm fuzz harness).
+        const std::string code = Bytes(value, std::min<std::uint32_t>(length, 8));
+        if (code.rfind("ACR-NEMA", 0) != 0 && code.rfind("ACRNEMA", 0) != 0 && code.rfind("MIPS 2.0", 0) != 0)
+        {
+          throw DicomStructureError(what + " (recognition code) is neither 'ACR-NEMA', 'ACRNEMA' nor 'MIPS 2.0'",
+                                    false);
+        }
+      }
       if (depth == 0 && group == 0x0028 && (element == 0x1052 || element == 0x1053) && length <= 64)
       {
         // Rescale intercept and slope (DS): the decimal text, parsed after the walk.
