@@ -130,6 +130,7 @@ public:
                                 false);
     }
     CheckRescale();
+    CheckNativePixelDataLength();
   }
 
 private:
@@ -322,6 +323,22 @@ private:
       if (length > limit - value)
       {
         PastTheEnd(what, length, limit, pixelData);
+      }
+      if (depth == 0 && pixelData)
+      {
+        m_PixelDataLength = length; // a defined length: native (uncompressed) pixels
+      }
+      if (depth == 0 && group == 0x0028 && length >= 2 && (element == 0x0010 || element == 0x0011))
+      {
+        (element == 0x0010 ? m_Rows : m_Columns) = U16(value, syntax);
+      }
+      if (depth == 0 && group == 0x0028 && element == 0x0002 && length >= 2)
+      {
+        m_SamplesPerPixel = U16(value, syntax);
+      }
+      if (depth == 0 && group == 0x0028 && element == 0x0008 && length <= 16)
+      {
+        m_Frames = Bytes(value, length); // number of frames (IS)
       }
       if (vr == "SQ")
       {
@@ -561,6 +578,48 @@ private:
     }
   }
 
+  /** GDCM's raw decoder reads the rows x columns x samples x frames pixels the header gives from native pixel data
+   * without checking the element's length (AddressSanitizer heap-buffer-overflow in gdcm::RAWCodec::DecodeBytes,
+   * found by the image-dcm fuzz harness: 11 x 11 pixels for a 12 x 11 image): native pixel data must hold them. */
+  void
+  CheckNativePixelDataLength() const
+  {
+    const bool native = m_TransferSyntax.empty() || m_TransferSyntax == "1.2.840.10008.1.2" ||
+                        m_TransferSyntax == "1.2.840.10008.1.2.1" || m_TransferSyntax == "1.2.840.10008.1.2.2";
+    if (!native || m_PixelDataLength < 0 || m_Rows == 0 || m_Columns == 0 || m_BitsAllocated == 0)
+    {
+      return;
+    }
+    double      frames = 1.0;
+    std::string text = m_Frames;
+    text.erase(std::remove(text.begin(), text.end(), ' '), text.end());
+    text.erase(std::remove(text.begin(), text.end(), '\0'), text.end());
+    if (!text.empty())
+    {
+      char * end = nullptr;
+      frames = std::strtod(text.c_str(), &end);
+      if (end == nullptr || *end != '\0' || !(frames >= 1.0) || frames != std::floor(frames) || frames > 1e6)
+      {
+        throw DicomStructureError("its number of frames (0028,0008) is '" + m_Frames + "'", false);
+      }
+    }
+    const double samples = m_SamplesPerPixel > 0 ? m_SamplesPerPixel : 1.0;
+    const double needed = std::ceil(static_cast<double>(m_Rows) * m_Columns * samples * frames * m_BitsAllocated / 8.0);
+    if (static_cast<double>(m_PixelDataLength) < needed)
+    {
+      throw DicomStructureError(
+        "its pixel data (7FE0,0010) hold " + std::to_string(m_PixelDataLength) + " bytes, fewer than the " +
+          std::to_string(static_cast<long long>(needed)) + " its header gives (" + std::to_string(m_Rows) + " rows, " +
+          std::to_string(m_Columns) + " columns, " + std::to_string(m_BitsAllocated) + " bits allocated)",
+        false);
+    }
+  }
+
+  long long     m_PixelDataLength{ -1 }; ///< of native pixel data in the top-level data set; -1 when none
+  std::uint16_t m_Rows{ 0 };
+  std::uint16_t m_Columns{ 0 };
+  std::uint16_t m_SamplesPerPixel{ 0 };
+  std::string   m_Frames;
   std::uint64_t m_MetaGroupEnd{ 0 }; ///< where (0002,0000) says the file meta information ends
   bool          m_Signed{ false };
   std::string   m_Slope;
