@@ -181,6 +181,26 @@ CheckOutputDirectory(const std::string & commandName, const std::string & option
 }
 
 void
+ForEachVisibleEntry(const std::filesystem::path &                                         root,
+                    const std::function<void(const std::filesystem::directory_entry &)> & visit)
+{
+  namespace fs = std::filesystem;
+  for (auto it = fs::recursive_directory_iterator(root); it != fs::recursive_directory_iterator(); ++it)
+  {
+    const std::string name = it->path().filename().string();
+    if (!name.empty() && name[0] == '.')
+    {
+      if (it->is_directory())
+      {
+        it.disable_recursion_pending();
+      }
+      continue;
+    }
+    visit(*it);
+  }
+}
+
+void
 CreateDirectories(const std::string & directory)
 {
   std::error_code ec;

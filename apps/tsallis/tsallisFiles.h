@@ -9,6 +9,7 @@
 
 #include "itkTransformBase.h"
 
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -45,6 +46,12 @@ CheckOutputDirectory(const std::string & commandName, const std::string & option
  * outputPath. On any exception the temporary file is removed and the exception rethrown. */
 void
 WriteAtomically(const std::string & outputPath, const std::function<void(const std::string &)> & writeTo);
+
+/** Calls visit for every entry under root, recursively, leaving out hidden ones (a name starting with '.') and what
+ * hidden directories hold; symbolic links to directories are not followed. */
+void
+ForEachVisibleEntry(const std::filesystem::path &                                         root,
+                    const std::function<void(const std::filesystem::directory_entry &)> & visit);
 
 /** Create the directory (and its parents) when needed. Throws UsageError when it cannot be created (a file in the
  * way) or may not be written into: a wrong output directory on the command line. */

@@ -270,26 +270,16 @@ StudyFiles
 FindStudyFiles(const fs::path & root)
 {
   std::vector<std::string> files;
-  for (auto it = fs::recursive_directory_iterator(root); it != fs::recursive_directory_iterator(); ++it)
-  {
-    const std::string name = it->path().filename().string();
-    if (!name.empty() && name[0] == '.')
+  ForEachVisibleEntry(root, [&](const fs::directory_entry & entry) {
+    if (entry.is_regular_file())
     {
-      if (it->is_directory())
-      {
-        it.disable_recursion_pending();
-      }
-      continue;
-    }
-    if (it->is_regular_file())
-    {
-      const std::string rel = fs::relative(it->path(), root).generic_string();
+      const std::string rel = fs::relative(entry.path(), root).generic_string();
       if (rel != "report.md")
       {
         files.push_back(rel);
       }
     }
-  }
+  });
   std::sort(files.begin(), files.end());
   StudyFiles sorted;
   for (const auto & f : files)

@@ -95,22 +95,12 @@ FindQualityStudies(const std::string & root)
   }
   if (fs::is_directory(root))
   {
-    for (auto it = fs::recursive_directory_iterator(root); it != fs::recursive_directory_iterator(); ++it)
-    {
-      const std::string name = it->path().filename().string();
-      if (!name.empty() && name[0] == '.')
+    ForEachVisibleEntry(root, [&](const fs::directory_entry & entry) {
+      if (entry.is_directory() && !entry.is_symlink() && fs::is_regular_file(entry.path() / "capture_options.json"))
       {
-        if (it->is_directory())
-        {
-          it.disable_recursion_pending();
-        }
-        continue;
+        directories.push_back(entry.path());
       }
-      if (it->is_directory() && !it->is_symlink() && fs::is_regular_file(it->path() / "capture_options.json"))
-      {
-        directories.push_back(it->path());
-      }
-    }
+    });
   }
   std::sort(directories.begin(), directories.end());
   std::vector<QualityStudy> studies;
