@@ -16,9 +16,11 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 #include <vector>
 
 namespace
@@ -50,10 +52,12 @@ SmallSettings()
 std::string
 TemporaryDirectory(const std::string & name)
 {
-  const std::string dir = itksys::SystemTools::GetCurrentWorkingDirectory() + "/tsallisOverlapStudyGTest_" + name;
-  itksys::SystemTools::RemoveADirectory(dir);
-  itksys::SystemTools::MakeDirectory(dir);
-  return dir;
+  // Under the temporary directory, as the other tool tests do: a run from the source tree leaves nothing there.
+  const std::filesystem::path dir =
+    std::filesystem::temp_directory_path() / ("tsallisOverlapStudyGTest-" + std::to_string(::getpid())) / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
 }
 } // namespace
 
