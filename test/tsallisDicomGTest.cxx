@@ -20,6 +20,7 @@
 #include "tsallisCommon.h"
 
 #include "itkGDCMImageIO.h"
+#include "itkImageFileWriter.h"
 #include "itkImageRegionIteratorWithIndex.h"
 #include "itkImageSeriesWriter.h"
 #include "itkMetaDataObject.h"
@@ -29,6 +30,7 @@
 #include <cstdio>
 #include <unistd.h>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 TEST(TsallisToolDicom, ReadsASeriesDirectoryWithItsGeometry)
@@ -104,4 +106,93 @@ TEST(TsallisToolDicom, ReadsASeriesDirectoryWithItsGeometry)
   std::filesystem::create_directories(empty);
   EXPECT_THROW(tsallis::ReadImage<3>(empty.string()), tsallis::InputError);
   std::filesystem::remove_all(empty);
+}
+
+namespace
+{
+/** The bytes of a file. */
+std::string
+FileBytes(const std::filesystem::path & path)
+{
+  std::ifstream      in(path, std::ios::binary);
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  return bytes.str();
+}
+
+/** The message of the InputError reading path gives, or "" when it reads. */
+std::string
+ReadError(const std::filesystem::path & path)
+{
+  try
+  {
+    tsallis::ReadImageInformation(path.string());
+    tsallis::ReadImage<2>(path.string());
+  }
+  catch (const tsallis::InputError & e)
+  {
+    return e.what();
+  }
+  return "";
+}
+} // namespace
+
+// The pixel description GDCM trusts: a photometric interpretation that is a defined term (GDCM takes any prefix of
+// one, and "YBR_PARTIAL_" for one 16-bit sample aborted the process in its raw decoder), agrees with the samples per
+// pixel and is one of native pixel data; bits allocated GDCM has a pixel format for. A slice ITK writes is read; the
+// same slice with one value changed in place is refused with a message naming the element.
+TEST(TsallisToolDicom, PixelDescriptionGdcmTrustsIsChecked)
+{
+  using SliceType = itk::Image<short, 2>;
+  auto slice = SliceType::New();
+  slice->SetRegions(SliceType::SizeType{ { 12, 10 } });
+  slice->Allocate();
+  itk::ImageRegionIteratorWithIndex<SliceType> it(slice, slice->GetLargestPossibleRegion());
+  for (; !it.IsAtEnd(); ++it)
+  {
+    it.Set(static_cast<short>(it.GetIndex()[0] + 20 * it.GetIndex()[1]));
+  }
+  const auto directory =
+    std::filesystem::temp_directory_path() / ("tsallis_dicom_pixels_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(directory);
+  std::filesystem::create_directories(directory);
+  const auto written = directory / "slice.dcm";
+  auto       writer = itk::ImageFileWriter<SliceType>::New();
+  writer->SetInput(slice);
+  writer->SetImageIO(itk::GDCMImageIO::New());
+  writer->SetFileName(written.string());
+  ASSERT_NO_THROW(writer->Update());
+  ASSERT_EQ(ReadError(written), "");
+
+  // ITK writes implicit VR little endian: tag, 32-bit length, value.
+  const std::string original = FileBytes(written);
+  auto              variant = [&](const std::string & element, const std::string & value, const std::string & by) {
+    const std::size_t at = original.find(element + value);
+    EXPECT_NE(at, std::string::npos) << "element not found";
+    std::string bytes = original;
+    bytes.replace(at + element.size(), by.size(), by);
+    const auto path = directory / "variant.dcm";
+    std::ofstream(path, std::ios::binary) << bytes;
+    return ReadError(path);
+  };
+  const std::string photometric("\x28\x00\x04\x00\x0c\x00\x00\x00", 8);
+  const std::string bitsAllocated("\x28\x00\x00\x01\x02\x00\x00\x00", 8);
+  EXPECT_EQ(variant(photometric, "MONOCHROME2 ", "MONOCHROME1 "), "");
+  for (const char * bad : { "YBR_PARTIAL_", "MONOCHROME  ", "PALETTE COLO", "            " })
+  {
+    const std::string message = variant(photometric, "MONOCHROME2 ", bad);
+    EXPECT_NE(message.find("(0028,0004)"), std::string::npos) << bad << ": " << message;
+    EXPECT_NE(message.find("not one of DICOM's defined terms"), std::string::npos) << bad << ": " << message;
+  }
+  for (const char * other : { "RGB         ", "YBR_FULL    " })
+  {
+    const std::string message = variant(photometric, "MONOCHROME2 ", other);
+    EXPECT_NE(message.find("has 3 samples per pixel, its samples per pixel (0028,0002) say 1"), std::string::npos)
+      << other << ": " << message;
+  }
+  const std::string compressedOnly = variant(photometric, "MONOCHROME2 ", "YBR_ICT     ");
+  EXPECT_NE(compressedOnly.find("(0028,0004)"), std::string::npos) << compressedOnly;
+  const std::string twelve = variant(bitsAllocated, std::string("\x10\x00", 2), std::string("\x0c\x00", 2));
+  EXPECT_NE(twelve.find("(bits allocated) is 12, not 1, 8, 16, 32 or 64"), std::string::npos) << twelve;
+  std::filesystem::remove_all(directory);
 }

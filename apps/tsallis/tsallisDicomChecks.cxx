@@ -369,6 +369,13 @@ private:
         {
           m_Signed = number == 1;
         }
+        if (element == 0x0100 && number != 1 && number != 8 && number != 16 && number != 32 && number != 64)
+        {
+          // DICOM allows 1 or a multiple of 8; GDCM's pixel formats have 1, 8, 16, 32 and 64 bits (and ACR-NEMA's
+          // packed 12, whose unpacking asserts unless the pixel data have exactly the packed length).
+          throw DicomStructureError(
+            what + " (bits allocated) is " + std::to_string(number) + ", not 1, 8, 16, 32 or 64", false);
+        }
         if (depth == 0 && element == 0x0100)
         {
           m_BitsAllocated = number;
@@ -376,6 +383,20 @@ private:
         if (depth == 0 && element == 0x0101)
         {
           m_BitsStored = number;
+        }
+      }
+      if (group == 0x0028 && element == 0x0006 && length >= 2 && U16(value, syntax) > 1)
+      {
+        // gdcm::ImageCodec::DecodeByStreams asserts a planar configuration of 0 or 1.
+        throw DicomStructureError(
+          what + " (planar configuration) is " + std::to_string(U16(value, syntax)) + ", not 0 or 1", false);
+      }
+      if (group == 0x0028 && element == 0x0004)
+      {
+        const std::string photometric = PhotometricInterpretation(value, length, what);
+        if (depth == 0)
+        {
+          m_Photometric = photometric;
         }
       }
       if (depth == 0 && group == 0x0008 && element == 0x0010 && length > 0)
@@ -409,6 +430,83 @@ private:
       position = value + length;
     }
     return position;
+  }
+
+  /** The photometric interpretation (0028,0004) of a data set, without its padding: one of DICOM's defined terms
+   * for grey and colour images. GDCM takes any prefix of a defined term as that term (so "M" is MONOCHROME1 and
+   * "YBR_PARTIAL_" is YBR_PARTIAL_422), dereferences the empty value of an icon image's, asserts on the lookup tables
+   * of PALETTE COLOR images whose sizes disagree, and cannot decode the retired HSV and CMYK. */
+  std::string
+  PhotometricInterpretation(std::uint64_t value, std::uint32_t length, const std::string & what)
+  {
+    std::string term = length <= 64 ? Bytes(value, length) : std::string(65, ' ');
+    while (!term.empty() && (term.back() == ' ' || term.back() == '\0'))
+    {
+      term.pop_back();
+    }
+    term.erase(0, std::min(term.find_first_not_of(' '), term.size()));
+    if (term == "PALETTE COLOR" || term == "HSV" || term == "ARGB" || term == "CMYK")
+    {
+      throw DicomStructureError(what + " (photometric interpretation) is " + term +
+                                  ", which the tool does not read: grey images (MONOCHROME1, MONOCHROME2) and RGB "
+                                  "or YBR colour images only",
+                                false);
+    }
+    for (const char * defined : { "MONOCHROME1",
+                                  "MONOCHROME2",
+                                  "RGB",
+                                  "YBR_FULL",
+                                  "YBR_FULL_422",
+                                  "YBR_PARTIAL_422",
+                                  "YBR_PARTIAL_420",
+                                  "YBR_ICT",
+                                  "YBR_RCT" })
+    {
+      if (term == defined)
+      {
+        return term;
+      }
+    }
+    throw DicomStructureError(what + " (photometric interpretation) is not one of DICOM's defined terms for grey "
+                                     "and colour images (MONOCHROME1, MONOCHROME2, RGB, YBR_FULL, ...)",
+                              false);
+  }
+
+  /** The photometric interpretation of the image against its samples per pixel and its encoding: GDCM makes the
+   * number of samples that of the photometric interpretation, and so reads three times the pixels of a one-sample
+   * header, and its raw decoder asserts on the YBR interpretations that only compressed pixel data may have
+   * (gdcm::RAWCodec::DecodeBytes, found by the image-dcm fuzz harness: YBR_PARTIAL_ for one 16-bit sample). A
+   * big-endian data set's native pixel data must have an even length, as DICOM asks: GDCM swaps their bytes in
+   * pairs and asserts otherwise. */
+  void
+  CheckPixelEncoding(bool native) const
+  {
+    if (!m_Photometric.empty())
+    {
+      const bool          grey = m_Photometric.rfind("MONOCHROME", 0) == 0;
+      const std::uint16_t samples = grey ? 1 : 3;
+      if (m_SamplesPerPixel != 0 && m_SamplesPerPixel != samples)
+      {
+        throw DicomStructureError("its photometric interpretation (0028,0004) " + m_Photometric + " has " +
+                                    std::to_string(samples) + (grey ? " sample" : " samples") +
+                                    " per pixel, its samples per pixel (0028,0002) say " +
+                                    std::to_string(m_SamplesPerPixel),
+                                  false);
+      }
+      if (native && m_Photometric != "MONOCHROME1" && m_Photometric != "MONOCHROME2" && m_Photometric != "RGB" &&
+          m_Photometric != "YBR_FULL" && m_PixelDataLength >= 0)
+      {
+        throw DicomStructureError("its photometric interpretation (0028,0004) " + m_Photometric +
+                                    " is one of compressed pixel data, and its pixel data are not compressed",
+                                  false);
+      }
+    }
+    if (native && m_TransferSyntax == "1.2.840.10008.1.2.2" && m_PixelDataLength > 0 && m_PixelDataLength % 2 != 0)
+    {
+      throw DicomStructureError("its big-endian pixel data (7FE0,0010) have an odd length, " +
+                                  std::to_string(m_PixelDataLength) + " bytes",
+                                false);
+    }
   }
 
   /** The items of a sequence starting at position: up to limit when defined, else up to its delimiter. */
@@ -586,6 +684,7 @@ private:
   {
     const bool native = m_TransferSyntax.empty() || m_TransferSyntax == "1.2.840.10008.1.2" ||
                         m_TransferSyntax == "1.2.840.10008.1.2.1" || m_TransferSyntax == "1.2.840.10008.1.2.2";
+    CheckPixelEncoding(native);
     if (!native || m_PixelDataLength < 0 || m_Rows == 0 || m_Columns == 0 || m_BitsAllocated == 0)
     {
       return;
@@ -620,6 +719,7 @@ private:
   std::uint16_t m_Columns{ 0 };
   std::uint16_t m_SamplesPerPixel{ 0 };
   std::string   m_Frames;
+  std::string   m_Photometric;       ///< of the top-level data set, without padding; empty when not given
   std::uint64_t m_MetaGroupEnd{ 0 }; ///< where (0002,0000) says the file meta information ends
   bool          m_Signed{ false };
   std::string   m_Slope;
