@@ -240,6 +240,10 @@ if(TARGET tsallis)
     "^tsallis register: cannot read image '[^']*absurd-ndims.mha': its header field NDims = 1e308 is not a whole number of dimensions from 1 to 10"
     ARGS register --fixed @grad2d.nrrd --moving @absurd-ndims.mha --output-transform @out.tfm ABSENT @out.tfm
     PRESERVE @absurd-ndims.mha)
+  tsallis_cli_test(text-data-one-slice 2
+    "^tsallis register: cannot read image '[^']*text-one-slice.mha': its pixel data are text \\(BinaryData is not True\\) and its last axis has one slice \\(DimSize\\), which ITK's MetaImage reader cannot read"
+    ARGS register --fixed @text-one-slice.mha --moving @grad2d.nrrd --output-transform @out.tfm ABSENT @out.tfm
+    PRESERVE @text-one-slice.mha)
   tsallis_cli_test(absurd-dimsize 2
     "^tsallis register: cannot read image '[^']*absurd-dimsize.mha': its header field DimSize = 32 1e308 holds '1e308', not a whole number of voxels from 1 to 2147483647"
     ARGS register --fixed @absurd-dimsize.mha --moving @grad2d.nrrd --output-transform @out.tfm ABSENT @out.tfm)

@@ -20,7 +20,8 @@
 #   65536 mm along z (a grid 1.5 km long, which made the cubic resampling allocate 9 GB);  fine-grid.mha  a header
 #   of 4000x4000x200 voxels of 0.001 mm (a field of view of 4 mm, 11.9 GiB as float) with 1024 bytes of data;
 #   huge-grid.mha  2000000^3 voxels of 1e-6 mm (28 EiB as float: above the default limit on any machine);
-#   fine-grid-pairs.csv  a clinical manifest of one pair, grad3d.nrrd and fine-grid.mha
+#   fine-grid-pairs.csv  a clinical manifest of one pair, grad3d.nrrd and fine-grid.mha;  text-one-slice.mha  an
+#   11x11x1 MetaImage with text pixel data
 foreach(required TOOL WORK_DIR EXPECT_RC EXPECT_STDERR)
   if(NOT DEFINED ${required})
     message(FATAL_ERROR "CheckToolCommand.cmake needs -D${required}=...")
@@ -103,6 +104,13 @@ file(WRITE "${WORK_DIR}/fine-grid.mha"
 file(WRITE "${WORK_DIR}/huge-grid.mha"
   "ObjectType = Image\nNDims = 3\nDimSize = 2000000 2000000 2000000\nElementType = MET_UCHAR\n"
   "ElementSpacing = 1e-6 1e-6 1e-6\nElementDataFile = LOCAL\n${_tr_full_data}")
+# A 3D MetaImage of one slice with text pixel data (BinaryData = False) and four times the numbers of its voxels: the
+# tool reads it as 2D, and ITK's MetaImage region reader stored as many numbers as the region has bytes (a heap
+# overflow, found by the image-mha fuzz harness).
+string(REPEAT "1 2 3 4 5 6 7 8 9 " 54 _tr_text_numbers)
+file(WRITE "${WORK_DIR}/text-one-slice.mha"
+  "ObjectType = Image\nNDims = 3\nDimSize = 11 11 1\nBinaryData = False\nElementType = MET_FLOAT\n"
+  "ElementDataFile = LOCAL\n${_tr_text_numbers}\n")
 file(WRITE "${WORK_DIR}/fine-grid-pairs.csv" "patient,fixed,moving,gold\np1,grad3d.nrrd,fine-grid.mha,\n")
 # A MetaImage header with its data in a separate file: 64 of the 1024 bytes, or no data file at all.
 foreach(_tr_mhd short-raw missing-raw)

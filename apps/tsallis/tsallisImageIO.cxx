@@ -266,17 +266,19 @@ CheckMetaImageHeader(const std::string & path)
     { "ID", Count::One },
     { "ParentID", Count::One },
   };
-  std::ifstream         in(path, std::ios::binary);
-  std::string           line;
-  constexpr int         maximumHeaderLines = 200;
-  std::error_code       ec;
-  const std::uintmax_t  fileBytes = fs::file_size(path, ec);
-  std::string           compressedDataSize;
-  std::string           headerSize;
-  bool                  compressed = false;
-  std::size_t           dimensions = 0;
-  std::set<std::string> seen;
-  const auto            refuse = [&path](int lineNumber, const std::string & problem) {
+  std::ifstream            in(path, std::ios::binary);
+  std::string              line;
+  constexpr int            maximumHeaderLines = 200;
+  std::error_code          ec;
+  const std::uintmax_t     fileBytes = fs::file_size(path, ec);
+  std::string              compressedDataSize;
+  std::string              headerSize;
+  bool                     compressed = false;
+  bool                     binary = true; // MetaImage's default, without a BinaryData field
+  std::vector<std::string> dimSize;
+  std::size_t              dimensions = 0;
+  std::set<std::string>    seen;
+  const auto               refuse = [&path](int lineNumber, const std::string & problem) {
     throw InputError("cannot read image '" + path + "': its header line " + std::to_string(lineNumber) + " " + problem);
   };
   // MetaIO copies string values into buffers of 255 characters (a longer ObjectType overflowed one: found by the
@@ -391,7 +393,22 @@ CheckMetaImageHeader(const std::string & path)
                            std::to_string(dataBytes));
         }
       }
+      // Text pixel data of an image with a single slice along its last axes: the tool reads the image in fewer
+      // dimensions than the file's, MetaIO then reads a region of it, and its region reader stores the text numbers
+      // as elements of a byte count (4 to 8 times the buffer: a heap overflow that ended the process in fclose,
+      // found by the image-mha fuzz harness).
+      if (!binary && dimSize.size() > 1 && std::strtod(dimSize.back().c_str(), nullptr) == 1.0)
+      {
+        throw InputError("cannot read image '" + path +
+                         "': its pixel data are text (BinaryData is not True) and its last axis has one slice "
+                         "(DimSize), which ITK's MetaImage reader cannot read; write it with BinaryData = True or "
+                         "without that axis");
+      }
       return; // the data follow
+    }
+    if (key == "DimSize")
+    {
+      dimSize = Words(value);
     }
     if (key == "CompressedDataSize")
     {
@@ -409,10 +426,8 @@ CheckMetaImageHeader(const std::string & path)
         throw InputError("cannot read image '" + path + "': its header field " + key + " =" + value +
                          " is not True or False");
       }
-      if (key == "CompressedData")
-      {
-        compressed = values[0][0] == 'T' || values[0][0] == 't' || values[0][0] == '1';
-      }
+      const bool isTrue = values[0][0] == 'T' || values[0][0] == 't' || values[0][0] == '1';
+      (key == "CompressedData" ? compressed : binary) = isTrue;
     }
     if (key == "ElementType")
     {
