@@ -381,8 +381,16 @@ const MalformedCase cases[] = {
     [](const fs::path & dir) {
       return Pictures(dir, ".png", [](const fs::path & p) { Overwrite(p, 8, std::string(32, 'X')); });
     },
-    R"(the file is truncated or its PNG header corrupt: its data end at byte [0-9]+, inside its PNG header )"
-    R"(\(libpng: XXXX: chunk data is too large\))" },
+    R"(its PNG chunk XXXX at byte 8 declares 1482184792 bytes of data, past the end of the file \([0-9]+ bytes\))" },
+  { "PngWithAChunkOfGigabytes", // an sCAL chunk after IHDR declaring 1.7 GB: libpng allocated it (1.8 GB resident)
+    [](const fs::path & dir) {
+      return Pictures(dir, ".png", [](const fs::path & p) {
+        std::string bytes = ReadBytes(p);
+        bytes.insert(33, std::string("\x69\x43\x90\x50sCAL", 8)); // length 0x69439050, then the type
+        WriteBytes(p, bytes);
+      });
+    },
+    R"(its PNG chunk sCAL at byte 33 declares 1766035536 bytes of data, past the end of the file \([0-9]+ bytes\))" },
   { "PngWithACorruptHeader", // the image size in IHDR overwritten
     [](const fs::path & dir) {
       return Pictures(dir, ".png", [](const fs::path & p) { Overwrite(p, 16, std::string(8, 'X')); });

@@ -150,6 +150,45 @@ DecodePng(png_structp png, png_infop info, PngState & state, png_bytep & row)
   return true;
 }
 
+/** Every chunk before the end chunk (IEND) must lie inside the file: libpng allocates a chunk's declared length before
+ * it reads it, up to 2^31 - 1 bytes (a 76-byte file whose sCAL chunk declared 1.7 GB took 1.8 GB and 5 s, in this
+ * check's decoding and again in ITK's reader; found by the image-png fuzz harness). A chunk cut short by the end of the
+ * file is left to the decoding, which says where the file ends, when it is image data (IDAT, read in pieces) or
+ * declares at most 16 MiB. */
+void
+CheckPngChunkLengths(const std::string & path, std::istream & in)
+{
+  constexpr std::uint32_t largestChunkPastTheEnd = 16u << 20; // bytes libpng may allocate for a chunk cut short
+  in.seekg(0, std::ios::end);
+  const auto    size = static_cast<std::uint64_t>(in.tellg());
+  std::uint64_t position = 8;
+  while (position + 8 <= size)
+  {
+    const std::string header = ReadBytesAt(in, position, 8);
+    std::uint32_t     length = 0;
+    for (int i = 0; i < 4; ++i)
+    {
+      length = (length << 8) | static_cast<unsigned char>(header[i]);
+    }
+    const std::string type = header.substr(4, 4);
+    const bool printable = std::all_of(type.begin(), type.end(), [](unsigned char c) { return std::isalpha(c); });
+    const std::string name = printable ? type : std::string("of a type that is not 4 letters");
+    // Image data (IDAT) are read in pieces as they come, and a small chunk costs little: one cut short is a truncated
+    // file, which the decoding names.
+    if (length > 0x7fffffffu || (type != "IDAT" && length > largestChunkPastTheEnd && position + 12 + length > size))
+    {
+      Refuse(path,
+             "its PNG chunk " + name + " at byte " + std::to_string(position) + " declares " + std::to_string(length) +
+               " bytes of data, past the end of the file (" + std::to_string(size) + " bytes)");
+    }
+    if (type == "IEND")
+    {
+      return;
+    }
+    position += 12 + static_cast<std::uint64_t>(length);
+  }
+}
+
 void
 CheckPng(const std::string & path)
 {
@@ -161,6 +200,8 @@ CheckPng(const std::string & path)
   {
     Refuse(path, "it is not a PNG file (it does not start with the PNG signature)");
   }
+  CheckPngChunkLengths(path, state.in);
+  state.in.clear();
   state.in.seekg(0);
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, PngError, PngWarning);
   png_infop   info = png ? png_create_info_struct(png) : nullptr;
