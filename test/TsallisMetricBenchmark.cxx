@@ -50,21 +50,6 @@ namespace
 using ImageType = itk::Image<float, 3>;
 using TransformType = itk::Euler3DTransform<double>;
 
-double
-MedianSeconds(const std::function<void()> & f, unsigned int repeats)
-{
-  f(); // warm-up (caches, thread pool)
-  std::vector<double> t;
-  for (unsigned int i = 0; i < repeats; ++i)
-  {
-    const auto start = std::chrono::steady_clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
-
 template <typename TMetric>
 typename TMetric::Pointer
 Setup(typename TMetric::Pointer metric, const ImageType * image, TransformType * transform, unsigned int threads)

@@ -431,10 +431,10 @@ TEST(RegistrationSchedule, PresetsAndTheOptionsThatReplaceThem)
   tsallis::ReadScheduleOptions(parser, "levels", options);
   EXPECT_EQ(tsallis::ScheduleName(options), "accurate");
   // Bad values of the new options are usage errors.
-  for (const std::vector<std::string> bad : { std::vector<std::string>{ "--match-blur", "maybe" },
-                                              std::vector<std::string>{ "--border-exclusion", "-1" },
-                                              std::vector<std::string>{ "--quadrature", "yes" },
-                                              std::vector<std::string>{ "--finest-histogram", "linear" } })
+  for (const std::vector<std::string> & bad : { std::vector<std::string>{ "--match-blur", "maybe" },
+                                                std::vector<std::string>{ "--border-exclusion", "-1" },
+                                                std::vector<std::string>{ "--quadrature", "yes" },
+                                                std::vector<std::string>{ "--finest-histogram", "linear" } })
   {
     EXPECT_THROW(read(bad), tsallis::UsageError) << bad[0];
   }
