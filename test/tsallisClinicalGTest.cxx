@@ -18,6 +18,7 @@
 // Tests of the clinical experiment (manifest, corner errors on a pair with a known transform, resumability) and of
 // the study report.
 #include "tsallisClinical.h"
+#include "tsallisText.h"
 #include "tsallisErrors.h"
 #include "tsallisFigureLayouts.h"
 #include "tsallisReport.h"
@@ -238,6 +239,58 @@ TEST(TsallisClinical, QaColumnsRoundTripAndTheQaTable)
   const auto plain =
     tsallis::ParseClinicalCsv(tsallis::ClinicalCsvHeader() + "\n" + tsallis::FormatClinicalCsvRow(row));
   EXPECT_EQ(tsallis::FormatClinicalMarkdown(plain, "").find("QA verdict"), std::string::npos);
+}
+
+// The counts of a row read back on resume must be whole numbers in range: a NaN or negative count cast to std::size_t
+// is undefined (a NaN metric_evaluations was found by the study fuzz harness). The row is rebuilt from the writer's
+// fields with one field replaced.
+TEST(TsallisClinical, CountsReadBackMustBeWholeNumbers)
+{
+  tsallis::ClinicalRow row;
+  row.patient = "p1";
+  row.pair = "ct";
+  row.measure = "nmi";
+  row.metricEvaluations = 640;
+  row.iterations = 12;
+  const std::string header = tsallis::ClinicalCsvHeader();
+  const auto        columns = tsallis::SplitCsvLine(header);
+  const auto        withField = [&](const std::string & column, const std::string & value) {
+    auto fields = tsallis::SplitCsvLine(tsallis::FormatClinicalCsvRow(row));
+    for (std::size_t i = 0; i < columns.size(); ++i)
+    {
+      if (columns[i] == column)
+      {
+        fields[i] = value;
+      }
+    }
+    std::string line;
+    for (const auto & f : fields)
+    {
+      line += (line.empty() ? "" : ",") + tsallis::CsvField(f);
+    }
+    return header + "\n" + line + "\n";
+  };
+  const auto rows = tsallis::ParseClinicalCsv(withField("iterations", "12"));
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].metricEvaluations, 640u);
+  EXPECT_EQ(rows[0].iterations, 12u);
+  for (const char * column : { "metric_evaluations", "iterations" })
+  {
+    for (const char * bad : { "nan", "-3", "2.5", "1e300", "" })
+    {
+      try
+      {
+        tsallis::ParseClinicalCsv(withField(column, bad));
+        ADD_FAILURE() << column << " = '" << bad << "' was read";
+      }
+      catch (const tsallis::InputError & e)
+      {
+        EXPECT_NE(std::string(e.what()).find(std::string("the ") + column + " '" + bad + "' is not a whole number"),
+                  std::string::npos)
+          << e.what();
+      }
+    }
+  }
 }
 
 TEST(TsallisClinical, BadManifestsAreRefusedWithTheLine)

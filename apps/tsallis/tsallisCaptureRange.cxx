@@ -37,27 +37,6 @@ using MatrixOffsetType = itk::MatrixOffsetTransformBase<double, 3, 3>;
 using EulerType = itk::Euler3DTransform<double>;
 constexpr double pi = 3.14159265358979323846;
 
-bool
-ParseNumber(const std::string & text, double & value)
-{
-  const std::string t = Trim(text);
-  if (t.empty())
-  {
-    return false;
-  }
-  char * end = nullptr;
-  value = std::strtod(t.c_str(), &end);
-  return end != nullptr && *end == '\0' && std::isfinite(value);
-}
-
-/** A whole number from 0 to maximum (a count or an index of a row read back); false for anything else, which a cast
- * to an unsigned type would make undefined (a negative start was found by the study fuzz harness). */
-bool
-ParseWholeNumber(const std::string & text, double maximum, double & value)
-{
-  return ParseNumber(text, value) && value >= 0.0 && value <= maximum && value == std::floor(value);
-}
-
 std::string
 Number(double value)
 {

@@ -543,6 +543,19 @@ CsvColumns()
   return columns;
 }
 
+/** A count of a row read back: a whole number from 0 to 2^53 (a NaN cast to std::size_t was found by the study fuzz
+ * harness). */
+std::size_t
+ParseCount(const std::string & text, const std::string & column, const std::string & where)
+{
+  double v = 0.0;
+  if (!ParseWholeNumber(text, 9007199254740992.0, v))
+  {
+    throw InputError(where + ": the " + column + " '" + text + "' is not a whole number from 0 to 2^53");
+  }
+  return static_cast<std::size_t>(v);
+}
+
 double
 ParseDouble(const std::string & text, const std::string & where)
 {
@@ -662,8 +675,8 @@ ParseClinicalCsv(const std::string & text, const std::string & sourceName)
     r.startErrors.mean = ParseDouble(f[16], where);
     r.startErrors.max = ParseDouble(f[17], where);
     r.finalValue = ParseDouble(f[18], where);
-    r.metricEvaluations = static_cast<std::size_t>(ParseDouble(f[19], where));
-    r.iterations = static_cast<std::size_t>(ParseDouble(f[20], where));
+    r.metricEvaluations = ParseCount(f[19], "metric_evaluations", where);
+    r.iterations = ParseCount(f[20], "iterations", where);
     r.seconds = ParseDouble(f[21], where);
     r.rireFile = f[22];
     r.transform = f[23];

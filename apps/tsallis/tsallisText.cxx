@@ -3,6 +3,9 @@
  *=========================================================================*/
 #include "tsallisText.h"
 
+#include <cmath>
+#include <cstdlib>
+
 #include <regex>
 
 namespace tsallis
@@ -110,6 +113,25 @@ JsonStringMember(const std::string & json, const std::string & key)
     }
   }
   return out;
+}
+
+bool
+ParseNumber(const std::string & text, double & value)
+{
+  const std::string t = Trim(text);
+  if (t.empty())
+  {
+    return false;
+  }
+  char * end = nullptr;
+  value = std::strtod(t.c_str(), &end);
+  return end != nullptr && *end == '\0' && std::isfinite(value);
+}
+
+bool
+ParseWholeNumber(const std::string & text, double maximum, double & value)
+{
+  return ParseNumber(text, value) && value >= 0.0 && value <= maximum && value == std::floor(value);
 }
 
 } // namespace tsallis

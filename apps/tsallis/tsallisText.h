@@ -37,6 +37,16 @@ CsvField(const std::string & text);
 std::string
 JsonStringMember(const std::string & json, const std::string & key);
 
+/** text (surrounding white space aside) as a finite number; false for anything else. */
+bool
+ParseNumber(const std::string & text, double & value);
+
+/** text as a whole number from 0 to maximum (a count or an index of a record read back); false for anything else,
+ * which a cast to an unsigned type would make undefined (a negative start and a NaN count were found by the study
+ * fuzz harness). */
+bool
+ParseWholeNumber(const std::string & text, double maximum, double & value);
+
 } // namespace tsallis
 
 #endif
