@@ -38,6 +38,7 @@ add_library(TsallisTool STATIC
   tsallis/phantom/tsallisPhantom.cxx
   tsallis/phantom/tsallisCorpusPhantoms.cxx
   tsallis/phantom/tsallisIniaPhantom.cxx
+  tsallis/phantom/tsallisItkHeadPhantom.cxx
   tsallis/tsallisRire.cxx
   tsallis/tsallisOverlapStudy.cxx
   tsallis/tsallisRegistration.cxx

@@ -128,7 +128,8 @@ Mean(const tsallis::PhantomImageType * image)
 
 TEST(TsallisCorpusPhantomNames, GeneratorsAndErrors)
 {
-  EXPECT_EQ(tsallis::PhantomGeneratorNames(), (std::vector<std::string>{ "colin-rire", "fuzzy", "modern", "inia" }));
+  EXPECT_EQ(tsallis::PhantomGeneratorNames(),
+            (std::vector<std::string>{ "colin-rire", "fuzzy", "modern", "inia", "itk-head" }));
   EXPECT_NO_THROW(tsallis::VerifyPhantomGeneratorName("modern"));
   EXPECT_THROW(tsallis::VerifyPhantomGeneratorName("Modern"), std::invalid_argument);
   EXPECT_THROW(tsallis::SynthesiseCorpusPhantom("colin-rire", TemplateDirectory(), 1, false), std::invalid_argument);
@@ -140,6 +141,12 @@ TEST(TsallisCorpusPhantomNames, GeneratorsAndErrors)
   EXPECT_EQ(tsallis::CorpusPhantomInputs("inia", "/t"),
             (std::vector<std::string>{ "/t/inia19-t1-brain.nii.gz", "/t/inia19-NeuroMaps.nii.gz" }));
   EXPECT_THROW(tsallis::SynthesiseCorpusPhantom("inia", "/nonexistent-templates", 1, false), tsallis::InputError);
+  EXPECT_EQ(tsallis::CorpusPhantomInputs("itk-head", "/d"),
+            (std::vector<std::string>{ "/d/KmeansTest_T1UCharRaw.nii.gz", "/d/KmeansTest_T1RawSkullStrip.nii.gz" }));
+  EXPECT_THROW(tsallis::SynthesiseCorpusPhantom("itk-head", "/nonexistent-data", 1, false), tsallis::InputError);
+  EXPECT_EQ(tsallis::CorpusPhantomHeader("itk-head"), "tsallisItkHeadPhantom.h");
+  EXPECT_EQ(tsallis::CorpusPhantomHeader("inia"), "tsallisIniaPhantom.h");
+  EXPECT_EQ(tsallis::CorpusPhantomHeader("fuzzy"), "tsallisCorpusPhantoms.h");
 }
 
 TEST_F(TsallisCorpusPhantoms, Grids)

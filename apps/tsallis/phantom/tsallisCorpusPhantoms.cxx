@@ -10,6 +10,7 @@
 
 #include "tsallisCorpusPhantomTools.h"
 #include "tsallisIniaPhantom.h"
+#include "tsallisItkHeadPhantom.h"
 
 #include "tsallisCommon.h"
 #include "tsallisPhantomRandom.h"
@@ -930,7 +931,7 @@ MatrixJson(const itk::Matrix<double, 3, 3> & m)
 std::vector<std::string>
 PhantomGeneratorNames()
 {
-  return { "colin-rire", "fuzzy", "modern", "inia" };
+  return { "colin-rire", "fuzzy", "modern", "inia", "itk-head" };
 }
 
 void
@@ -939,8 +940,23 @@ VerifyPhantomGeneratorName(const std::string & name)
   const auto names = PhantomGeneratorNames();
   if (std::find(names.begin(), names.end(), name) == names.end())
   {
-    throw std::invalid_argument("unknown phantom generator '" + name + "' (colin-rire, fuzzy, modern or inia)");
+    throw std::invalid_argument("unknown phantom generator '" + name +
+                                "' (colin-rire, fuzzy, modern, inia or itk-head)");
   }
+}
+
+std::string
+CorpusPhantomHeader(const std::string & generator)
+{
+  if (generator == "inia")
+  {
+    return "tsallisIniaPhantom.h";
+  }
+  if (generator == "itk-head")
+  {
+    return "tsallisItkHeadPhantom.h";
+  }
+  return generator == "colin-rire" ? "tsallisPhantom.h" : "tsallisCorpusPhantoms.h";
 }
 
 std::vector<std::string>
@@ -951,6 +967,10 @@ CorpusPhantomInputs(const std::string & generator, const std::string & templateD
   if (generator == "inia")
   {
     names = IniaPhantomTemplateNames();
+  }
+  else if (generator == "itk-head")
+  {
+    names = ItkHeadPhantomInputNames();
   }
   else if (generator == "fuzzy")
   {
@@ -986,6 +1006,10 @@ SynthesiseCorpusPhantom(const std::string & generator, const std::string & templ
   {
     phantom = SynthesiseIniaPhantom(templateDirectory, seed, addNoise);
   }
+  else if (generator == "itk-head")
+  {
+    phantom = SynthesiseItkHeadPhantom(templateDirectory, seed, addNoise);
+  }
   else
   {
     throw std::invalid_argument("the generator colin-rire is tsallis::SynthesisePhantom(), not a corpus generator");
@@ -1015,7 +1039,7 @@ DescribeCorpusPhantom(const CorpusPhantom & phantom)
   return Json::Object()
     .Set("description",
          "corpus phantom of generator '" + phantom.generator + "' (apps/tsallis/phantom/" +
-           (phantom.generator == "inia" ? "tsallisIniaPhantom.h" : "tsallisCorpusPhantoms.h") + ")")
+           CorpusPhantomHeader(phantom.generator) + ")")
     .Set("generator", phantom.generator)
     .Set("seed", phantom.seed)
     .Set("pose_convention",

@@ -41,6 +41,15 @@
  *              slices every 5 mm, coil-bump inhomogeneity); a head CT with
  *              beam hardening, streaks and a headrest; an amyloid-like PET of
  *              4.5-6 mm FWHM on 3.3 mm voxels; NIfTI (.nii.gz) files.
+ *  itk-head    a second held-out generator (tsallisItkHeadPhantom.h): the
+ *              T1 head of another subject from ITK's example data (not
+ *              Colin27, not INIA19), soft Gaussian-mixture posteriors, the
+ *              subject's own skull and scalp; a sagittal proton-density MR
+ *              with a posterior loop-coil profile; a 0.45 mm, 2 mm-slice CT
+ *              of part of the head with correlated low-dose noise; an FDG-like
+ *              PET with a tailed PSF on an older scanner's 2.06 x 2.06 x
+ *              2.425 mm grid, scatter and a randoms floor; MetaImage files
+ *              with detached compressed data (.mhd + .zraw).
  *=========================================================================*/
 #ifndef tsallisCorpusPhantoms_h
 #define tsallisCorpusPhantoms_h
@@ -78,8 +87,8 @@ struct CorpusPhantom
 {
   std::string                   generator;
   unsigned int                  seed{ 1 };
-  std::string                   extension;         ///< file extension of the images: ".mha", ".nrrd", ".nii.gz"
-  std::string                   rireMr{ "MR_T1" }; ///< the MR's modality in the RIRE truth files (MR_T1, MR_T2)
+  std::string                   extension;         ///< file extension of the images: ".mha", ".nrrd", ".nii.gz", ".mhd"
+  std::string                   rireMr{ "MR_T1" }; ///< the MR's modality in the RIRE truth files (MR_T1, MR_T2, MR_PD)
   CorpusModality                mr;
   CorpusModality                ct;
   CorpusModality                pet;
@@ -88,13 +97,19 @@ struct CorpusPhantom
   Json                          model;    ///< the tissue model's numbers
 };
 
-/** Synthesises a patient with the generator "fuzzy", "modern" or "inia" (colin-rire is SynthesisePhantom()) from the
- * templates of mricron-data in templateDirectory (ch2.nii.gz, ch2bet.nii.gz and ch2better.nii.gz or aal.nii.gz;
- * inia19-t1-brain.nii.gz and inia19-NeuroMaps.nii.gz).
+/** Synthesises a patient with the generator "fuzzy", "modern", "inia" or "itk-head" (colin-rire is
+ * SynthesisePhantom()) from the templates of mricron-data in templateDirectory (ch2.nii.gz, ch2bet.nii.gz and
+ * ch2better.nii.gz or aal.nii.gz; inia19-t1-brain.nii.gz and inia19-NeuroMaps.nii.gz) or, for itk-head, from ITK's
+ * example data in templateDirectory (KmeansTest_T1UCharRaw.nii.gz, KmeansTest_T1RawSkullStrip.nii.gz; see
+ * ItkHeadPhantomDefaultDataDirectory()).
  * Throws InputError when a template is missing, std::invalid_argument for another generator. */
 CorpusPhantom
 SynthesiseCorpusPhantom(const std::string & generator, const std::string & templateDirectory, unsigned int seed,
                         bool addNoise);
+
+/** The header of apps/tsallis/phantom/ that describes a generator's model ("tsallisIniaPhantom.h", ...). */
+std::string
+CorpusPhantomHeader(const std::string & generator);
 
 /** The templates a generator reads from templateDirectory. */
 std::vector<std::string>
