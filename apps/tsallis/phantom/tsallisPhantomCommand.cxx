@@ -5,13 +5,18 @@
 #include "tsallisCommands.h"
 #include "tsallisCommon.h"
 #include "tsallisCorpusPhantoms.h"
+#include "tsallisItkHeadPhantom.h"
 #include "tsallisPhantom.h"
 #include "tsallisRire.h"
+
+#include "itkImageFileWriter.h"
 
 #include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
+
+#include <unistd.h>
 
 namespace
 {
@@ -47,7 +52,45 @@ Markdown(const tsallis::Phantom & phantom)
   return os.str();
 }
 
-/** Writes a patient of the corpus generators (fuzzy, modern, inia) into dir; returns the names written. */
+/** Writes name.mhd and its compressed data name.zraw (MetaImage with detached data) into dir, each completely or not
+ * at all: ITK writes both under their final names into a hidden directory of dir (the header names its data file
+ * without a directory), from where the data file and then the header are renamed into dir. tsallis::WriteImage writes
+ * one file atomically and cannot be used: the header would name the data file by its temporary name. */
+void
+WriteDetachedMetaImage(const tsallis::PhantomImageType * image, const std::filesystem::path & dir,
+                       const std::string & name)
+{
+  namespace fs = std::filesystem;
+  const fs::path  temporary = dir / (".tsallis-tmp-" + std::to_string(::getpid()) + "-" + name);
+  std::error_code ec;
+  fs::remove_all(temporary, ec);
+  fs::create_directories(temporary);
+  try
+  {
+    auto writer = itk::ImageFileWriter<tsallis::PhantomImageType>::New();
+    writer->SetInput(image);
+    writer->SetFileName((temporary / (name + ".mhd")).string());
+    writer->SetUseCompression(true);
+    writer->Update();
+    for (const std::string extension : { ".zraw", ".mhd" })
+    {
+      fs::rename(temporary / (name + extension), dir / (name + extension));
+    }
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    fs::remove_all(temporary, ec);
+    throw std::runtime_error("cannot write image '" + (dir / (name + ".mhd")).string() + "': " + e.GetDescription());
+  }
+  catch (...)
+  {
+    fs::remove_all(temporary, ec);
+    throw;
+  }
+  fs::remove_all(temporary, ec);
+}
+
+/** Writes a patient of the corpus generators (fuzzy, modern, inia, itk-head) into dir; returns the names written. */
 std::vector<std::string>
 WriteCorpusPhantom(const tsallis::CorpusPhantom & phantom, const std::filesystem::path & dir)
 {
@@ -56,6 +99,13 @@ WriteCorpusPhantom(const tsallis::CorpusPhantom & phantom, const std::filesystem
   std::vector<std::string> written;
   for (const auto * m : { &phantom.mr, &phantom.ct, &phantom.pet })
   {
+    if (phantom.extension == ".mhd")
+    {
+      WriteDetachedMetaImage(m->image, dir, m->name);
+      written.push_back(m->name + ".mhd");
+      written.push_back(m->name + ".zraw");
+      continue;
+    }
     WriteImage<3>(m->image, path(m->name + phantom.extension));
     written.push_back(m->name + phantom.extension);
   }
@@ -73,10 +123,13 @@ WriteCorpusPhantom(const tsallis::CorpusPhantom & phantom, const std::filesystem
   std::ostringstream os;
   os << "# Corpus phantom: generator " << phantom.generator << ", seed " << phantom.seed << "\n\n"
      << "Synthesised by `tsallis phantom --generator " << phantom.generator << "` (apps/tsallis/phantom/"
-     << (phantom.generator == "inia" ? "tsallisIniaPhantom.h" : "tsallisCorpusPhantoms.h")
+     << CorpusPhantomHeader(phantom.generator)
      << "). Every number of the model, the poses and the acquisitions: phantom.json.\n\n"
      << "- `mr" << phantom.extension << "`, `ct" << phantom.extension << "`, `pet" << phantom.extension
-     << "`: the images;\n"
+     << "`: the images"
+     << (phantom.extension == ".mhd" ? " (MetaImage headers; their compressed data in `mr.zraw`, `ct.zraw`, `pet.zraw`)"
+                                     : "")
+     << ";\n"
      << "- `ct_truth.tfm`, `pet_truth.tfm`: ITK transforms mapping MR physical points to CT / PET physical points;\n"
      << "- `ct_truth_rire.txt`, `pet_truth_rire.txt`: the same truths as RIRE transformation files.\n";
   WriteTextFile(path("README.md"), os.str());
@@ -97,18 +150,24 @@ tsallis::RunPhantomCommand(int argc, char * argv[])
                           "0.65x0.65x4 mm, PET 128x128x15 at 2.59x2.59x8 mm) from the Colin27 T1, each image with "
                           "its own random rigid pose, and write the images with the ground-truth transforms.");
     parser.AddOption("out", "DIR", "output directory (created if needed)", "", true);
-    parser.AddOption("generator",
-                     "NAME",
-                     "colin-rire (this tool's RIRE-like model, NIfTI files; the options below apply to it), fuzzy "
-                     "(ch2better partial-volume memberships, synthetic MR with a bias field, anisotropic 6-10 mm PET, "
-                     "box slice profiles, Poisson PET, RIRE grids, MetaImage files), modern (AAL grey matter with an "
-                     "uptake per region, point sampling, thin-slice tilted CT, 2 mm isotropic PET of 6-7.5 mm, NRRD "
-                     "files) or inia (the held-out generator: INIA19 macaque brain scaled to a human head, T2-weighted "
-                     "oblique 2D MR of 4 mm slices every 5 mm with coil-bump inhomogeneity, head CT with headrest, "
-                     "beam hardening and streaks, amyloid-like PET of 4.5-6 mm FWHM on 3.3 mm voxels, NIfTI .nii.gz "
-                     "files): independent generators of the validation corpus (apps/tsallis/phantom/"
-                     "tsallisCorpusPhantoms.h, tsallisIniaPhantom.h)",
-                     "colin-rire");
+    parser.AddOption(
+      "generator",
+      "NAME",
+      "colin-rire (this tool's RIRE-like model, NIfTI files; the options below apply to it), fuzzy "
+      "(ch2better partial-volume memberships, synthetic MR with a bias field, anisotropic 6-10 mm PET, "
+      "box slice profiles, Poisson PET, RIRE grids, MetaImage files), modern (AAL grey matter with an "
+      "uptake per region, point sampling, thin-slice tilted CT, 2 mm isotropic PET of 6-7.5 mm, NRRD "
+      "files) or inia (the held-out generator: INIA19 macaque brain scaled to a human head, T2-weighted "
+      "oblique 2D MR of 4 mm slices every 5 mm with coil-bump inhomogeneity, head CT with headrest, "
+      "beam hardening and streaks, amyloid-like PET of 4.5-6 mm FWHM on 3.3 mm voxels, NIfTI .nii.gz "
+      "files) or itk-head (a second held-out generator: the T1 head of another subject from ITK's example "
+      "data, Gaussian-mixture posteriors with the subject's own skull and scalp, sagittal proton-density "
+      "MR with a posterior loop-coil profile, 0.45 mm CT of 2 mm slices covering part of the head with "
+      "correlated low-dose noise, FDG-like PET with a tailed PSF on a 2.06 x 2.06 x 2.425 mm grid, "
+      "scatter and randoms, MetaImage .mhd + .zraw files): independent generators of the validation "
+      "corpus (apps/tsallis/phantom/tsallisCorpusPhantoms.h, tsallisIniaPhantom.h, "
+      "tsallisItkHeadPhantom.h)",
+      "colin-rire");
     parser.AddOption("seed", "N", "random seed of the poses and the noise", "1");
     parser.AddOption("colin",
                      "PATH",
@@ -116,6 +175,11 @@ tsallis::RunPhantomCommand(int argc, char * argv[])
                      "templates (fuzzy, modern: ch2*.nii.gz, aal.nii.gz; inia: inia19-t1-brain.nii.gz, "
                      "inia19-NeuroMaps.nii.gz) from its directory",
                      "/usr/share/mricron/templates/ch2.nii.gz");
+    parser.AddOption("itk-data",
+                     "DIR",
+                     "ITK's example data (Debian package insighttoolkit5-examples), where the generator itk-head reads "
+                     "KmeansTest_T1UCharRaw.nii.gz and KmeansTest_T1RawSkullStrip.nii.gz",
+                     tsallis::ItkHeadPhantomDefaultDataDirectory());
     parser.AddOption("max-rotation", "DEG", "largest rotation about each axis, degrees", "4");
     parser.AddOption("max-translation", "MM", "largest translation along each axis, mm", "5");
     parser.AddFlag("no-noise", "synthesise noise-free images");
@@ -143,13 +207,22 @@ tsallis::RunPhantomCommand(int argc, char * argv[])
           throw UsageError(std::string("--") + option + " applies to the generator colin-rire only");
         }
       }
-      const std::string templates = std::filesystem::path(colin).parent_path().string();
-      const auto        inputs = CorpusPhantomInputs(generator, templates);
+      if (parser.IsSet("itk-data") && generator != "itk-head")
+      {
+        throw UsageError("--itk-data applies to the generator itk-head only");
+      }
+      if (parser.IsSet("colin") && generator == "itk-head")
+      {
+        throw UsageError("--colin does not apply to the generator itk-head (its data: --itk-data)");
+      }
+      const std::string templates =
+        generator == "itk-head" ? parser.GetString("itk-data") : std::filesystem::path(colin).parent_path().string();
+      const auto inputs = CorpusPhantomInputs(generator, templates);
       CreateDirectories(out);
       const std::filesystem::path dir(out);
       for (const std::string name : { "mr", "ct", "pet" })
       {
-        for (const std::string extension : { ".mha", ".nrrd", ".nii.gz" })
+        for (const std::string extension : { ".mha", ".nrrd", ".nii.gz", ".mhd", ".zraw" })
         {
           CheckNotAnInput(command, (dir / (name + extension)).string(), inputs);
         }
