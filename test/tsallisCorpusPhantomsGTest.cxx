@@ -15,8 +15,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <fstream>
 #include <map>
 #include <memory>
+#include <sstream>
+#include <sys/wait.h>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -36,8 +39,15 @@ TemplateDirectory()
   return fs::path(TSALLIS_COLIN27).parent_path().string();
 }
 
+/** Where a generator's inputs are: ITK's example data for itk-head, mricron-data's templates for the others. */
+std::string
+DataDirectory(const std::string & generator)
+{
+  return generator == "itk-head" ? std::string(TSALLIS_ITK_EXAMPLES_DATA) : TemplateDirectory();
+}
+
 #define TSALLIS_NEED_TEMPLATES(generator)                                                                              \
-  for (const auto & input : tsallis::CorpusPhantomInputs(generator, TemplateDirectory()))                              \
+  for (const auto & input : tsallis::CorpusPhantomInputs(generator, DataDirectory(generator)))                         \
   {                                                                                                                    \
     if (!fs::exists(input))                                                                                            \
     {                                                                                                                  \
@@ -60,7 +70,7 @@ protected:
     if (!slot)
     {
       slot = std::make_unique<tsallis::CorpusPhantom>(
-        tsallis::SynthesiseCorpusPhantom(generator, TemplateDirectory(), 3, false));
+        tsallis::SynthesiseCorpusPhantom(generator, DataDirectory(generator), 3, false));
     }
     return *slot;
   }
@@ -75,10 +85,10 @@ std::map<std::string, std::unique_ptr<tsallis::CorpusPhantom>> TsallisCorpusPhan
 
 /** Of the MR voxels inside the head (value above mrThreshold) that the truth maps into the moving field of view, the
  * fraction whose mapped point the moving image also shows inside the head (value above movingThreshold); and the same
- * for a truth shifted by shift mm along x. */
+ * for a truth shifted by shift mm along the given axis (x: 0). */
 double
 HeadAgreement(const tsallis::PhantomImageType * mr, double mrThreshold, const tsallis::PhantomImageType * moving,
-              double movingThreshold, const tsallis::PhantomTransformType * truth, double shift)
+              double movingThreshold, const tsallis::PhantomTransformType * truth, double shift, unsigned int axis = 0)
 {
   auto interpolator = itk::LinearInterpolateImageFunction<tsallis::PhantomImageType, double>::New();
   interpolator->SetInputImage(moving);
@@ -99,7 +109,7 @@ HeadAgreement(const tsallis::PhantomImageType * mr, double mrThreshold, const ts
         itk::Point<double, 3> p;
         mr->TransformIndexToPhysicalPoint(index, p);
         auto q = truth->TransformPoint(p);
-        q[0] += shift;
+        q[axis] += shift;
         if (!interpolator->IsInsideBuffer(q))
         {
           continue;
@@ -179,7 +189,7 @@ TEST_F(TsallisCorpusPhantoms, Grids)
 
 TEST_F(TsallisCorpusPhantoms, TruthIsTheComposedPose)
 {
-  for (const std::string generator : { "fuzzy", "modern", "inia" })
+  for (const std::string generator : { "fuzzy", "modern", "inia", "itk-head" })
   {
     TSALLIS_NEED_TEMPLATES(generator);
     const auto & phantom = Get(generator);
@@ -202,22 +212,29 @@ TEST_F(TsallisCorpusPhantoms, TruthIsTheComposedPose)
 
 TEST_F(TsallisCorpusPhantoms, TruthAlignsTheHeadsOfTheImages)
 {
-  for (const std::string generator : { "fuzzy", "modern", "inia" })
+  for (const std::string generator : { "fuzzy", "modern", "inia", "itk-head" })
   {
     TSALLIS_NEED_TEMPLATES(generator);
     const auto & phantom = Get(generator);
     // The head's soft tissue and brain: MR above 40 % of its white-matter level (inia's T2-weighted MR: above 25, 70 %
-    // of its scalp: everything but compact bone and air), CT above -500 HU. The truth makes them agree nearly
-    // everywhere; 4 mm off it, the head's border disagrees.
-    const double mrThreshold = generator == "inia" ? 25.0 : 40.0;
-    const double right = HeadAgreement(phantom.mr.image, mrThreshold, phantom.ct.image, -500.0, phantom.ctTruth, 0.0);
-    const double wrong = HeadAgreement(phantom.mr.image, mrThreshold, phantom.ct.image, -500.0, phantom.ctTruth, 4.0);
+    // of its scalp: everything but compact bone and air; itk-head's proton-density MR: above 25, half its soft
+    // tissue), CT above -500 HU. The truth makes them agree nearly everywhere; 4 mm off it, the head's border
+    // disagrees (itk-head: off along y, anterior-posterior; its sagittal MR leaves out the sides of the head, which a
+    // shift along x would move).
+    const double       mrThreshold = generator == "inia" || generator == "itk-head" ? 25.0 : 40.0;
+    const unsigned int axis = generator == "itk-head" ? 1 : 0;
+    const double       right =
+      HeadAgreement(phantom.mr.image, mrThreshold, phantom.ct.image, -500.0, phantom.ctTruth, 0.0, axis);
+    const double wrong =
+      HeadAgreement(phantom.mr.image, mrThreshold, phantom.ct.image, -500.0, phantom.ctTruth, 4.0, axis);
     std::cout << generator << ": CT head agreement " << right << " (4 mm off: " << wrong << ")\n";
     EXPECT_GT(right, 0.99) << generator << ": " << right << " (4 mm off: " << wrong << ")";
     EXPECT_LT(wrong, right - 0.01) << generator;
     // The PET: activity above 0.3 where the MR shows the head.
-    const double pet = HeadAgreement(phantom.mr.image, mrThreshold, phantom.pet.image, 0.3, phantom.petTruth, 0.0);
-    const double petWrong = HeadAgreement(phantom.mr.image, mrThreshold, phantom.pet.image, 0.3, phantom.petTruth, 8.0);
+    const double pet =
+      HeadAgreement(phantom.mr.image, mrThreshold, phantom.pet.image, 0.3, phantom.petTruth, 0.0, axis);
+    const double petWrong =
+      HeadAgreement(phantom.mr.image, mrThreshold, phantom.pet.image, 0.3, phantom.petTruth, 8.0, axis);
     std::cout << generator << ": PET head agreement " << pet << " (8 mm off: " << petWrong << ")\n";
     EXPECT_GT(pet, 0.9) << generator << ": " << pet << " (8 mm off: " << petWrong << ")";
     EXPECT_LT(petWrong, pet) << generator;
@@ -286,7 +303,8 @@ struct TissueMeans
 };
 
 TissueMeans
-MeansWhere(const tsallis::CorpusPhantom & phantom, double mrLow, double mrHigh, double ctLow, double ctHigh)
+MeansWhere(const tsallis::CorpusPhantom & phantom, double mrLow, double mrHigh, double ctLow, double ctHigh,
+           const itk::Point<double, 3> * ballCentre = nullptr, double ballRadius = 0.0)
 {
   auto ct = itk::LinearInterpolateImageFunction<tsallis::PhantomImageType, double>::New();
   ct->SetInputImage(phantom.ct.image);
@@ -309,6 +327,10 @@ MeansWhere(const tsallis::CorpusPhantom & phantom, double mrLow, double mrHigh, 
         }
         itk::Point<double, 3> p;
         mr->TransformIndexToPhysicalPoint(index, p);
+        if (ballCentre != nullptr && p.EuclideanDistanceTo(*ballCentre) > ballRadius)
+        {
+          continue;
+        }
         const auto q = phantom.ctTruth->TransformPoint(p);
         const auto r = phantom.petTruth->TransformPoint(p);
         if (!ct->IsInsideBuffer(q) || !pet->IsInsideBuffer(r))
@@ -507,4 +529,352 @@ TEST_F(TsallisCorpusPhantoms, IniaIntensityModel)
   EXPECT_GT(csf.mr, 1.3 * white.mr) << "CSF " << csf.mr << ", white " << white.mr;
   EXPECT_LT(skull.mr, 0.5 * white.mr) << "bone " << skull.mr;
   EXPECT_GT(white.pet, 1.2 * grey.pet) << "white " << white.pet << ", grey " << grey.pet;
+}
+
+namespace
+{
+std::string
+ReadText(const fs::path & path)
+{
+  std::ifstream      in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+/** The mean and standard deviation of the values in a box of voxels, and the correlation of neighbours along x. */
+struct BoxStatistics
+{
+  double mean{ 0 };
+  double sd{ 0 };
+  double neighbourCorrelation{ 0 };
+};
+
+BoxStatistics
+StatisticsOfBox(const tsallis::PhantomImageType * image, const itk::Index<3> & first, const itk::Size<3> & size)
+{
+  double      sum = 0.0;
+  double      sum2 = 0.0;
+  double      sumProduct = 0.0;
+  std::size_t count = 0;
+  std::size_t pairs = 0;
+  for (itk::IndexValueType z = first[2]; z < first[2] + static_cast<itk::IndexValueType>(size[2]); ++z)
+  {
+    for (itk::IndexValueType y = first[1]; y < first[1] + static_cast<itk::IndexValueType>(size[1]); ++y)
+    {
+      for (itk::IndexValueType x = first[0]; x < first[0] + static_cast<itk::IndexValueType>(size[0]); ++x)
+      {
+        const double v = image->GetPixel({ { x, y, z } });
+        sum += v;
+        sum2 += v * v;
+        ++count;
+      }
+    }
+  }
+  BoxStatistics s;
+  s.mean = sum / static_cast<double>(count);
+  s.sd = std::sqrt(std::max(0.0, sum2 / static_cast<double>(count) - s.mean * s.mean));
+  for (itk::IndexValueType z = first[2]; z < first[2] + static_cast<itk::IndexValueType>(size[2]); ++z)
+  {
+    for (itk::IndexValueType y = first[1]; y < first[1] + static_cast<itk::IndexValueType>(size[1]); ++y)
+    {
+      for (itk::IndexValueType x = first[0]; x + 1 < first[0] + static_cast<itk::IndexValueType>(size[0]); ++x)
+      {
+        sumProduct += (image->GetPixel({ { x, y, z } }) - s.mean) * (image->GetPixel({ { x + 1, y, z } }) - s.mean);
+        ++pairs;
+      }
+    }
+  }
+  s.neighbourCorrelation = sumProduct / static_cast<double>(pairs) / std::max(1e-12, s.sd * s.sd);
+  return s;
+}
+} // namespace
+
+TEST(TsallisCorpusPhantomNames, ItkHeadMissingMaskNamesThePackage)
+{
+  const fs::path t1 = fs::path(TSALLIS_ITK_EXAMPLES_DATA) / "KmeansTest_T1UCharRaw.nii.gz";
+  if (!fs::exists(t1))
+  {
+    if (CorpusDataRequired())
+    {
+      FAIL() << "missing test data " << t1 << " (TSALLIS_REQUIRE_DATA=1)";
+    }
+    GTEST_SKIP() << "missing test data " << t1;
+  }
+  // A data directory with the T1 but without the brain mask.
+  const fs::path dir = fs::temp_directory_path() / ("tsallis-itk-head-missing-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  fs::copy_file(t1, dir / t1.filename(), fs::copy_options::overwrite_existing);
+  try
+  {
+    tsallis::SynthesiseCorpusPhantom("itk-head", dir.string(), 1, false);
+    ADD_FAILURE() << "no InputError without KmeansTest_T1RawSkullStrip.nii.gz";
+  }
+  catch (const tsallis::InputError & e)
+  {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("KmeansTest_T1RawSkullStrip.nii.gz"), std::string::npos) << message;
+    EXPECT_NE(message.find("insighttoolkit5-examples"), std::string::npos) << message;
+  }
+  fs::remove_all(dir);
+}
+
+TEST_F(TsallisCorpusPhantoms, ItkHeadGrids)
+{
+  TSALLIS_NEED_TEMPLATES("itk-head");
+  const auto & head = Get("itk-head");
+  EXPECT_EQ(head.extension, ".mhd");
+  EXPECT_EQ(head.rireMr, "MR_PD");
+  for (const auto * m : { &head.mr, &head.ct, &head.pet })
+  {
+    EXPECT_EQ(m->image->GetLargestPossibleRegion().GetSize(), m->geometry.size) << m->name;
+    EXPECT_LT(m->image->GetOrigin().EuclideanDistanceTo(m->geometry.origin), 1e-9) << m->name;
+    // Every grid is centred on the scanner's origin; the poses place the head.
+    EXPECT_LT(m->geometry.Centre().EuclideanDistanceTo(itk::Point<double, 3>()), 1e-9) << m->name;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      EXPECT_EQ(m->image->GetSpacing()[d], m->geometry.spacing[d]) << m->name;
+    }
+  }
+  // A sagittal 2D MR: 256 x 256 x 34 of 0.94 x 0.94 mm every 4 mm; rows along +y, columns along -z, slices along +x
+  // (the slab's axis is the head's left-right axis, not its foot-head axis).
+  EXPECT_EQ(head.mr.geometry.size, (itk::Size<3>{ { 256, 256, 34 } }));
+  EXPECT_EQ(head.mr.image->GetSpacing()[0], 0.94);
+  EXPECT_EQ(head.mr.image->GetSpacing()[2], 4.0);
+  itk::Matrix<double, 3, 3> sagittal;
+  sagittal.Fill(0.0);
+  sagittal(1, 0) = 1.0;
+  sagittal(2, 1) = -1.0;
+  sagittal(0, 2) = 1.0;
+  EXPECT_EQ(head.mr.image->GetDirection().GetVnlMatrix(), sagittal.GetVnlMatrix());
+  // A thin-pixel CT of 512 x 512 x 56 at 0.45 x 0.45 x 2 mm: 112 mm of the head; the older scanner's brain PET.
+  EXPECT_EQ(head.ct.geometry.size, (itk::Size<3>{ { 512, 512, 56 } }));
+  EXPECT_EQ(head.ct.image->GetSpacing()[0], 0.45);
+  EXPECT_EQ(head.ct.image->GetSpacing()[2], 2.0);
+  EXPECT_EQ(head.pet.geometry.size, (itk::Size<3>{ { 128, 128, 63 } }));
+  EXPECT_EQ(head.pet.image->GetSpacing()[1], 2.06);
+  EXPECT_EQ(head.pet.image->GetSpacing()[2], 2.425);
+  for (const auto * m : { &head.ct, &head.pet })
+  {
+    EXPECT_EQ(m->image->GetDirection(), m->image->GetDirection().GetIdentity()) << m->name;
+  }
+  // Partial coverage: the CT covers 112 mm of a head taller than that, the MR 136 mm of its width.
+  const auto json = tsallis::DescribeCorpusPhantom(head).Dump(0);
+  EXPECT_NE(json.find("\"file\":\"mr.mhd\""), std::string::npos) << json.substr(0, 400);
+  EXPECT_NE(json.find("\"tissue_model\":\"soft posteriors"), std::string::npos);
+  EXPECT_NE(json.find("tsallisItkHeadPhantom.h"), std::string::npos);
+}
+
+TEST_F(TsallisCorpusPhantoms, ItkHeadToolWritesDetachedMetaImagesThatItkReadsBack)
+{
+  TSALLIS_NEED_TEMPLATES("itk-head");
+  const auto &   head = Get("itk-head");
+  const fs::path dir = fs::temp_directory_path() / ("tsallis-itk-head-tool-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string command = std::string("'") + TSALLIS_TOOL + "' phantom --generator itk-head --seed 3 --no-noise " +
+                              "--itk-data '" + TSALLIS_ITK_EXAMPLES_DATA + "' --out '" + dir.string() + "' > '" +
+                              dir.string() + ".log' 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << ReadText(dir.string() + ".log");
+  // Exactly the files the tool names, no temporary one left.
+  std::vector<std::string> names;
+  for (const auto & entry : fs::directory_iterator(dir))
+  {
+    names.push_back(entry.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names,
+            (std::vector<std::string>{ "README.md",
+                                       "ct.mhd",
+                                       "ct.zraw",
+                                       "ct_truth.tfm",
+                                       "ct_truth_rire.txt",
+                                       "mr.mhd",
+                                       "mr.zraw",
+                                       "pet.mhd",
+                                       "pet.zraw",
+                                       "pet_truth.tfm",
+                                       "pet_truth_rire.txt",
+                                       "phantom.json" }));
+  for (const auto * m : { &head.mr, &head.ct, &head.pet })
+  {
+    const fs::path    header = dir / (m->name + ".mhd");
+    const std::string text = ReadText(header);
+    EXPECT_NE(text.find("ElementDataFile = " + m->name + ".zraw"), std::string::npos) << text;
+    EXPECT_NE(text.find("CompressedData = True"), std::string::npos) << text;
+    // ITK reads the same grid and, the seed and noise being the same, the same values (float data, lossless).
+    const auto read = tsallis::ReadImage<3>(header.string());
+    EXPECT_EQ(read->GetLargestPossibleRegion().GetSize(), m->geometry.size) << m->name;
+    EXPECT_LT(read->GetOrigin().EuclideanDistanceTo(m->geometry.origin), 1e-6) << m->name;
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      EXPECT_NEAR(read->GetSpacing()[r], m->geometry.spacing[r], 1e-9) << m->name;
+      for (unsigned int c = 0; c < 3; ++c)
+      {
+        EXPECT_NEAR(read->GetDirection()(r, c), m->geometry.direction(r, c), 1e-9) << m->name;
+      }
+    }
+    const auto * a = read->GetBufferPointer();
+    EXPECT_TRUE(std::equal(a, a + read->GetPixelContainer()->Size(), m->image->GetBufferPointer())) << m->name;
+  }
+  // The truths read back as written.
+  for (const auto & [name, truth] :
+       { std::make_pair(std::string("ct"), head.ctTruth), std::make_pair(std::string("pet"), head.petTruth) })
+  {
+    const auto tfm = ReadText(dir / (name + "_truth.tfm"));
+    EXPECT_NE(tfm.find("Euler3DTransform"), std::string::npos) << tfm;
+    const auto rire = ReadText(dir / (name + "_truth_rire.txt"));
+    EXPECT_NE(rire.find("MR_PD"), std::string::npos) << rire;
+    (void)truth;
+  }
+  EXPECT_NE(ReadText(dir / "README.md").find("mr.zraw"), std::string::npos);
+  fs::remove_all(dir);
+  fs::remove(dir.string() + ".log");
+  // --itk-data is the generator itk-head's only; --colin is not its.
+  for (const std::string wrong :
+       { " --generator inia --itk-data /tmp", " --generator itk-head --colin /tmp/ch2.nii.gz" })
+  {
+    const std::string usage =
+      std::string("'") + TSALLIS_TOOL + "' phantom --out '" + dir.string() + "'" + wrong + " > /dev/null 2>&1";
+    const int status = std::system(usage.c_str());
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << usage;
+  }
+  EXPECT_FALSE(fs::exists(dir));
+}
+
+TEST_F(TsallisCorpusPhantoms, ItkHeadDeterministicPerSeedAndPosesInRange)
+{
+  TSALLIS_NEED_TEMPLATES("itk-head");
+  const auto & phantom = Get("itk-head");
+  const auto   again = tsallis::SynthesiseCorpusPhantom("itk-head", DataDirectory("itk-head"), 3, false);
+  EXPECT_EQ(again.ctTruth->GetParameters(), phantom.ctTruth->GetParameters());
+  EXPECT_EQ(again.petTruth->GetParameters(), phantom.petTruth->GetParameters());
+  for (const auto & [a, b] : { std::make_pair(again.mr.image, phantom.mr.image),
+                               std::make_pair(again.ct.image, phantom.ct.image),
+                               std::make_pair(again.pet.image, phantom.pet.image) })
+  {
+    const auto * p = a->GetBufferPointer();
+    EXPECT_TRUE(std::equal(p, p + a->GetPixelContainer()->Size(), b->GetBufferPointer()));
+  }
+  const auto other = tsallis::SynthesiseCorpusPhantom("itk-head", DataDirectory("itk-head"), 4, true);
+  EXPECT_NE(other.ctTruth->GetParameters(), phantom.ctTruth->GetParameters());
+  EXPECT_NE(other.petTruth->GetParameters(), phantom.petTruth->GetParameters());
+  for (const auto * m : { &other.mr, &other.ct, &other.pet, &phantom.mr, &phantom.ct, &phantom.pet })
+  {
+    for (unsigned int k = 0; k < 3; ++k)
+    {
+      EXPECT_LE(std::abs(m->rotationDegrees[k]), 12.0) << m->name;
+      // 12 mm per axis; the MR's sagittal slab up to 10 mm more along x, the CT's coverage up to 25 mm along z.
+      const double limit = (k == 0 && m->name == "mr") ? 22.0 : (k == 2 && m->name == "ct") ? 37.0 : 12.0;
+      EXPECT_LE(std::abs(m->translationMm[k]), limit) << m->name << " " << k;
+    }
+  }
+  // Poisson counts with the randoms floor subtracted: (value + 0.2) x 8 is a whole number of counts, and the
+  // background (the floor's counts only) goes below zero.
+  const auto * p = other.pet.image->GetBufferPointer();
+  const auto   n = other.pet.image->GetPixelContainer()->Size();
+  std::size_t  negative = 0;
+  float        lowest = 1e9f;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    negative += p[i] < 0.0f ? 1 : 0;
+    lowest = std::min(lowest, p[i]);
+    if (i % 97 == 0)
+    {
+      EXPECT_NEAR((p[i] + 0.2) * 8.0, std::round((p[i] + 0.2) * 8.0), 1e-3) << p[i];
+    }
+  }
+  EXPECT_NEAR(lowest, -0.2f, 1e-6);
+  EXPECT_GT(static_cast<double>(negative) / n, 0.05);
+  // The noise-free PET has no negative value.
+  const auto * q = phantom.pet.image->GetBufferPointer();
+  EXPECT_GE(*std::min_element(q, q + phantom.pet.image->GetPixelContainer()->Size()), 0.0f);
+  // Low-dose CT noise in the air of a corner (40 x 40 voxels, every slice): sigma 30-40 HU, correlated between
+  // neighbours in the slice (a Gaussian filter of sigma 0.7 mm on 0.45 mm pixels: about 0.85); the noise-free CT is
+  // exactly -1000 HU there.
+  const auto noisy = StatisticsOfBox(other.ct.image, { { 2, 2, 0 } }, { { 40, 40, 56 } });
+  const auto clean = StatisticsOfBox(phantom.ct.image, { { 2, 2, 0 } }, { { 40, 40, 56 } });
+  std::cout << "itk-head CT air: mean " << noisy.mean << " sd " << noisy.sd << " neighbour correlation "
+            << noisy.neighbourCorrelation << "\n";
+  EXPECT_NEAR(clean.mean, -1000.0, 1e-3);
+  EXPECT_NEAR(clean.sd, 0.0, 1e-3);
+  EXPECT_NEAR(noisy.mean, -1000.0, 3.0);
+  EXPECT_GT(noisy.sd, 27.0);
+  EXPECT_LT(noisy.sd, 43.0);
+  EXPECT_GT(noisy.neighbourCorrelation, 0.7);
+  EXPECT_LT(noisy.neighbourCorrelation, 0.95);
+  // Rician MR noise: never negative.
+  const auto * m = other.mr.image->GetBufferPointer();
+  EXPECT_GE(*std::min_element(m, m + other.mr.image->GetPixelContainer()->Size()), 0.0f);
+}
+
+TEST_F(TsallisCorpusPhantoms, ItkHeadIntensityModel)
+{
+  TSALLIS_NEED_TEMPLATES("itk-head");
+  const auto & phantom = Get("itk-head");
+  // CT: air, the subject's skull (bone 1200-1600 HU, never above), some of it nearly pure.
+  const auto * ct = phantom.ct.image->GetBufferPointer();
+  const auto   n = phantom.ct.image->GetPixelContainer()->Size();
+  std::size_t  bone = 0;
+  std::size_t  air = 0;
+  float        highest = -2000.0f;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    bone += ct[i] > 600.0f ? 1 : 0;
+    air += ct[i] < -990.0f ? 1 : 0;
+    highest = std::max(highest, ct[i]);
+  }
+  std::cout << "itk-head seed 3 CT: bone > 600 HU " << static_cast<double>(bone) / n << ", air "
+            << static_cast<double>(air) / n << ", highest " << highest << "\n";
+  EXPECT_GT(static_cast<double>(bone) / n, 0.01);
+  EXPECT_GT(static_cast<double>(air) / n, 0.3);
+  EXPECT_GE(highest, 1000.0f);
+  EXPECT_LE(highest, 1600.0f);
+
+  // Across the images through the truth (noise-free, coil profile kept), within 45 mm of the brain's centre (no
+  // scalp there) and by the CT's values of this seed's tissues (grey and white +-1.5 HU): proton-density MR, the CSF
+  // brighter than the white matter, the grey matter between them; FDG-like PET: the grey matter well above the white
+  // matter and the CSF. The partial volumes of the posteriors blur the classes: a grey-CSF mixture can have white's
+  // HU.
+  const auto json = tsallis::DescribeCorpusPhantom(phantom).Dump(0);
+  const auto number = [&json](const std::string & key, std::size_t from = 0) {
+    const auto at = json.find(key, from);
+    EXPECT_NE(at, std::string::npos) << key;
+    return at == std::string::npos ? 0.0 : std::stod(json.substr(at + key.size(), 40));
+  };
+  const auto   hu = json.find("\"ct_hu\":{");
+  const double ctCsf = number("\"csf\":", hu);
+  const double ctGrey = number("\"grey\":", hu);
+  const double ctWhite = number("\"white\":", hu);
+  const auto   centreAt = json.find("\"brain_centre_mm\":[");
+  ASSERT_NE(centreAt, std::string::npos);
+  itk::Point<double, 3> brainCentre;
+  {
+    std::istringstream in(json.substr(centreAt + 19, 120));
+    char               separator = 0;
+    in >> brainCentre[0] >> separator >> brainCentre[1] >> separator >> brainCentre[2];
+  }
+  const auto inMr = phantom.mr.imageToModel->GetInverseTransform()->TransformPoint(brainCentre);
+  // Nearly pure CSF is rare at the source's 2 x 2 x 3 mm: mostly CSF, up to 40 % of another tissue.
+  const auto csf = MeansWhere(phantom, 15.0, 1000.0, ctCsf - 1.5, ctCsf + 0.4 * (ctWhite - ctCsf), &inMr, 45.0);
+  const auto white = MeansWhere(phantom, 15.0, 1000.0, ctWhite - 1.5, ctWhite + 1.5, &inMr, 45.0);
+  const auto grey = MeansWhere(phantom, 15.0, 1000.0, ctGrey - 1.5, ctGrey + 1.5, &inMr, 45.0);
+  const auto skull = MeansWhere(phantom, -1.0, 1000.0, 800.0, 5000.0);
+  std::cout << "itk-head seed 3 CT of CSF, grey, white " << ctCsf << " " << ctGrey << " " << ctWhite
+            << "; means (MR, PET, count): CSF " << csf.mr << " " << csf.pet << " " << csf.count << ", white "
+            << white.mr << " " << white.pet << " " << white.count << ", grey " << grey.mr << " " << grey.pet << " "
+            << grey.count << ", bone " << skull.mr << " " << skull.count << "\n";
+  for (const auto * m : { &csf, &white, &grey, &skull })
+  {
+    EXPECT_GT(m->count, 200u);
+  }
+  EXPECT_GT(csf.mr, 1.15 * white.mr) << "CSF " << csf.mr << ", white " << white.mr;
+  EXPECT_GT(grey.mr, 1.08 * white.mr) << "grey " << grey.mr << ", white " << white.mr;
+  EXPECT_LT(grey.mr, csf.mr) << "grey " << grey.mr << ", CSF " << csf.mr;
+  EXPECT_LT(skull.mr, 0.5 * white.mr) << "bone " << skull.mr;
+  EXPECT_GT(grey.pet, 1.4 * white.pet) << "grey " << grey.pet << ", white " << white.pet;
+  // The CSF of the sulci lies next to the cortex: the PSF fills it with the grey matter's activity, to about the
+  // white matter's level, but it stays below the grey matter.
+  EXPECT_LT(csf.pet, 0.8 * grey.pet) << "CSF " << csf.pet << ", grey " << grey.pet;
+  EXPECT_NE(json.find("\"grey_to_white\":3."), std::string::npos) << "grey:white 3-4";
+  EXPECT_NE(json.find("\"psf\":\"0.8 G(core) + 0.2 G(2.5 core)"), std::string::npos);
 }
