@@ -9,8 +9,9 @@
 #              (WORK_DIR/GENERATOR-SEED-MODALITY/METHOD-START.*) go; created. Phantoms and complete results found
 #              there are reused, so that a killed run resumes (delete the results after changing the tool).
 #   Environment:
-#     GENERATORS  phantom generators (default "colin-rire fuzzy modern"; inia, the held-out generator, runs only
-#                 when named, for the final held-out measurement);
+#     GENERATORS  phantom generators (default "colin-rire fuzzy modern"; inia and itk-head, the held-out
+#                 generators, run only when named, for the final held-out measurement: no setting may be chosen on
+#                 them);
 #     SEEDS       phantom seeds (default "1 2 3 4");
 #     MODALITIES  moving images, "ct" and/or "pet" (default "ct pet");
 #     METHODS     which methods to run, in this order (default "paper fast accurate elastix-default
@@ -24,8 +25,8 @@
 #                 cpu_s mean_mm median_mm max_mm; a header if the file is new; a row already there is not repeated).
 #
 # A pair: `tsallis phantom --generator GENERATOR --out WORK_DIR/GENERATOR-SEED --seed SEED` (images mr.EXT, ct.EXT,
-# pet.EXT, the true transforms ct_truth.tfm and pet_truth.tfm, MR physical -> moving physical, and phantom.json;
-# made unless pet_truth.tfm is there). Fixed = mr.EXT, moving = ct.EXT or pet.EXT. Methods:
+# pet.EXT (itk-head: mr.mhd with its data in mr.zraw, ...), the true transforms ct_truth.tfm and pet_truth.tfm, MR
+# physical -> moving physical, and phantom.json; made unless pet_truth.tfm is there). Fixed = mr.EXT, moving = ct.EXT or pet.EXT. Methods:
 #   paper, fast, accurate  `tsallis register --metric nmi --preset NAME` (the presets: see the README);
 #   elastix-default        elastix (Debian package, on PATH) with utilities/elastix-rigid-default.txt: the counts of
 #                          elastix's default rigid map (256 iterations, 2048 samples per iteration), NMI, 64 bins;
@@ -40,8 +41,8 @@
 # Every result is evaluated by BUILD_DIR/bin/TsallisCornerError (the distances between the true and the found
 # positions of the 8 corner voxel centres of the moving volume, RIRE's error: their mean, median and max).
 # Resuming: a result counts as complete when METHOD-START.tfm and METHOD-START.log.time exist and METHOD-START.command
-# (its command line and checksums of its images, truth and parameter file) is unchanged; the .tfm is moved there
-# only after the command succeeded. Reused results keep the times of the run that made them.
+# (its command line and checksums of its images, with the data files of detached headers, truth and parameter file)
+# is unchanged; the .tfm is moved there only after the command succeeded. Reused results keep the times of the run that made them.
 # Prints Markdown: for each start (centre, then truth: the drift) a table of generator, modality, method with the
 # pairs, the mean, median and max over the pairs of each pair's mean corner error (mm), the total wall time (s) of
 # the whole commands and its ratio to elastix-thorough's and elastix-default's total on the same pairs; then for each
@@ -164,8 +165,17 @@ phantom_image() { # dir name: the one image dir/name.EXT (EXT nii.gz, nii, mha, 
   echo "${found[0]}"
 }
 
-checksums() { # file...: their checksums on one line
-  cksum "$@" | awk '{ printf "%s%s", (NR > 1 ? " " : ""), $1 }'
+checksums() { # file...: their checksums on one line; a MetaImage header .mhd with the data file beside it (.zraw, .raw)
+  local files=() file data
+  for file in "$@"; do
+    files+=("$file")
+    if [[ $file == *.mhd ]]; then
+      for data in "${file%.mhd}.zraw" "${file%.mhd}.raw"; do
+        [[ -f $data ]] && files+=("$data")
+      done
+    fi
+  done
+  cksum "${files[@]}" | awk '{ printf "%s%s", (NR > 1 ? " " : ""), $1 }'
 }
 
 # run_method METHOD START: the result $out/METHOD-START.tfm of the current pair (fixed, moving, truth, modality,
