@@ -173,7 +173,7 @@ tsallis::RunPhantomCommand(int argc, char * argv[])
                      "PATH",
                      "Colin27 T1; the brain mask is read from the 'bet' file next to it, the other generators' "
                      "templates (fuzzy, modern: ch2*.nii.gz, aal.nii.gz; inia: inia19-t1-brain.nii.gz, "
-                     "inia19-NeuroMaps.nii.gz) from its directory",
+                     "inia19-NeuroMaps.nii.gz) from its directory (itk-head reads --itk-data instead)",
                      "/usr/share/mricron/templates/ch2.nii.gz");
     parser.AddOption("itk-data",
                      "DIR",
