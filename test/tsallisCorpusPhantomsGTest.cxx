@@ -5,6 +5,7 @@
  *=========================================================================*/
 #include "tsallisCommon.h"
 #include "tsallisCorpusPhantoms.h"
+#include "tsallisRire.h"
 
 #include "itkLinearInterpolateImageFunction.h"
 
@@ -716,15 +717,25 @@ TEST_F(TsallisCorpusPhantoms, ItkHeadToolWritesDetachedMetaImagesThatItkReadsBac
     const auto * a = read->GetBufferPointer();
     EXPECT_TRUE(std::equal(a, a + read->GetPixelContainer()->Size(), m->image->GetBufferPointer())) << m->name;
   }
-  // The truths read back as written.
-  for (const auto & [name, truth] :
-       { std::make_pair(std::string("ct"), head.ctTruth), std::make_pair(std::string("pet"), head.petTruth) })
+  // The truths read back (ITK's transform reader) as the same maps; the RIRE files hold the moving image's corners
+  // (read back from the .mhd) and their positions in MR space, the inverse truth's images of them.
+  for (const auto * moving : { &head.ct, &head.pet })
   {
-    const auto tfm = ReadText(dir / (name + "_truth.tfm"));
-    EXPECT_NE(tfm.find("Euler3DTransform"), std::string::npos) << tfm;
-    const auto rire = ReadText(dir / (name + "_truth_rire.txt"));
-    EXPECT_NE(rire.find("MR_PD"), std::string::npos) << rire;
-    (void)truth;
+    const auto & truth = moving == &head.ct ? head.ctTruth : head.petTruth;
+    const auto   read = tsallis::ReadTransform((dir / (moving->name + "_truth.tfm")).string());
+    const auto * transform = dynamic_cast<const itk::Transform<double, 3, 3> *>(read.GetPointer());
+    ASSERT_NE(transform, nullptr) << moving->name;
+    const auto rire = tsallis::ReadRireTransformation((dir / (moving->name + "_truth_rire.txt")).string());
+    EXPECT_EQ(rire.to, "MR_PD");
+    const auto image = tsallis::ReadImage<3>((dir / (moving->name + ".mhd")).string());
+    const auto corners = tsallis::RireCornerPoints(image);
+    for (unsigned int c = 0; c < 8; ++c)
+    {
+      EXPECT_LT(rire.points[c].EuclideanDistanceTo(corners[c]), 1e-3) << moving->name << " corner " << c;
+      // newPoints in MR space: the truth maps them back onto the corners.
+      EXPECT_LT(truth->TransformPoint(rire.newPoints[c]).EuclideanDistanceTo(corners[c]), 1e-3) << moving->name;
+      EXPECT_LT(transform->TransformPoint(rire.newPoints[c]).EuclideanDistanceTo(corners[c]), 1e-3) << moving->name;
+    }
   }
   EXPECT_NE(ReadText(dir / "README.md").find("mr.zraw"), std::string::npos);
   fs::remove_all(dir);
