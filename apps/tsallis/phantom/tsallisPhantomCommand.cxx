@@ -157,7 +157,7 @@ tsallis::RunPhantomCommand(int argc, char * argv[])
       "(ch2better partial-volume memberships, synthetic MR with a bias field, anisotropic 6-10 mm PET, "
       "box slice profiles, Poisson PET, RIRE grids, MetaImage files), modern (AAL grey matter with an "
       "uptake per region, point sampling, thin-slice tilted CT, 2 mm isotropic PET of 6-7.5 mm, NRRD "
-      "files) or inia (the held-out generator: INIA19 macaque brain scaled to a human head, T2-weighted "
+      "files), inia (a held-out generator: INIA19 macaque brain scaled to a human head, T2-weighted "
       "oblique 2D MR of 4 mm slices every 5 mm with coil-bump inhomogeneity, head CT with headrest, "
       "beam hardening and streaks, amyloid-like PET of 4.5-6 mm FWHM on 3.3 mm voxels, NIfTI .nii.gz "
       "files) or itk-head (a second held-out generator: the T1 head of another subject from ITK's example "
