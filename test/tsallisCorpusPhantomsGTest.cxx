@@ -886,6 +886,19 @@ TEST_F(TsallisCorpusPhantoms, ItkHeadIntensityModel)
   // The CSF of the sulci lies next to the cortex: the PSF fills it with the grey matter's activity, to about the
   // white matter's level, but it stays below the grey matter.
   EXPECT_LT(csf.pet, 0.8 * grey.pet) << "CSF " << csf.pet << ", grey " << grey.pet;
+  // The posterior loop coil: the white matter 40 mm behind the brain's centre (+y of the MR's frame, towards the
+  // coil) brighter than 40 mm in front of it, by 1.2 to 1.3 at the drawn radius, distance and amplitude.
+  auto behind = inMr;
+  auto ahead = inMr;
+  behind[1] += 40.0;
+  ahead[1] -= 40.0;
+  const auto whiteBehind = MeansWhere(phantom, 15.0, 1000.0, ctWhite - 1.5, ctWhite + 1.5, &behind, 25.0);
+  const auto whiteAhead = MeansWhere(phantom, 15.0, 1000.0, ctWhite - 1.5, ctWhite + 1.5, &ahead, 25.0);
+  std::cout << "itk-head seed 3 white matter MR 40 mm behind / ahead of the centre: " << whiteBehind.mr << " ("
+            << whiteBehind.count << ") / " << whiteAhead.mr << " (" << whiteAhead.count << ")\n";
+  EXPECT_GT(whiteBehind.count, 100u);
+  EXPECT_GT(whiteAhead.count, 100u);
+  EXPECT_GT(whiteBehind.mr, 1.1 * whiteAhead.mr);
   EXPECT_NE(json.find("\"grey_to_white\":3."), std::string::npos) << "grey:white 3-4";
   EXPECT_NE(json.find("\"psf\":\"0.8 G(core) + 0.2 G(2.5 core)"), std::string::npos);
 }
