@@ -17,6 +17,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <set>
 #include <iostream>
 #include <random>
 #include <sstream>
@@ -217,9 +219,13 @@ TEST(TsallisToolImages, WriteReadDimensionAndErrors)
   const auto     image = MakeImage(24, 20, 16, spacing, origin);
   const auto     nii = (dir / "a.nii.gz").string();
   const auto     mha = (dir / "a.mha").string();
+  const auto     mhd = (dir / "b.mhd").string();   // data in b.zraw
+  const auto     nhdr = (dir / "c.nhdr").string(); // data in c.raw.gz
   tsallis::WriteImage<3>(image, nii);
   tsallis::WriteImage<3>(image, mha);
-  for (const auto & path : { nii, mha })
+  tsallis::WriteImage<3>(image, mhd);
+  tsallis::WriteImage<3>(image, nhdr);
+  for (const auto & path : { nii, mha, mhd, nhdr })
   {
     const auto info = tsallis::ReadImageInformation(path);
     EXPECT_EQ(info.dimension, 3u);
@@ -236,8 +242,17 @@ TEST(TsallisToolImages, WriteReadDimensionAndErrors)
     }
     EXPECT_EQ(maxDifference, 0.0) << path;
   }
-  // No temporary files left behind by the atomic writes.
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2);
+  // No temporary files left behind by the atomic writes, and a detached header names its data file by its own name
+  // (it named the temporary one before).
+  std::set<std::string> names;
+  for (const auto & entry : fs::directory_iterator(dir))
+  {
+    names.insert(entry.path().filename().string());
+  }
+  EXPECT_EQ(names, (std::set<std::string>{ "a.nii.gz", "a.mha", "b.mhd", "b.zraw", "c.nhdr", "c.raw.gz" }));
+  std::ifstream     header(mhd);
+  const std::string headerText((std::istreambuf_iterator<char>(header)), std::istreambuf_iterator<char>());
+  EXPECT_NE(headerText.find("ElementDataFile = b.zraw"), std::string::npos) << headerText;
 
   // A 2D image, and a 3D file with a single slice, are 2D; mixing 2D and 3D is refused with both names.
   auto                                slice = tsallis::PhantomImageType::New();

@@ -228,8 +228,13 @@ CreateDirectories(const std::string & directory)
   }
 }
 
-void
-WriteAtomically(const std::string & outputPath, const std::function<void(const std::string &)> & writeTo)
+namespace
+{
+/** The checks of an output path before it is written, and a name for a temporary file or directory beside it that no
+ * other thread, process or machine uses: the host name keeps processes of different machines apart on a shared
+ * file system (job array tasks can share a pid). */
+std::string
+TemporaryNameFor(const std::string & outputPath)
 {
   static std::atomic<unsigned long> counter{ 0 };
   const fs::path                    output(outputPath);
@@ -244,17 +249,61 @@ WriteAtomically(const std::string & outputPath, const std::function<void(const s
   {
     throw std::runtime_error("cannot write '" + outputPath + "': it is a directory");
   }
-  // Same directory (rename is atomic there), same ending (ITK chooses the format by extension). The host name
-  // keeps processes of different machines apart on a shared file system (job array tasks can share a pid).
   char host[256] = "host";
   if (::gethostname(host, sizeof(host)) != 0)
   {
     std::strcpy(host, "host");
   }
   host[sizeof(host) - 1] = '\0';
-  const std::string temporaryName = ".tsallis-tmp-" + std::string(host) + "-" + std::to_string(::getpid()) + "-" +
-                                    std::to_string(counter++) + "-" + output.filename().string();
-  const fs::path temporary = directory / temporaryName;
+  return ".tsallis-tmp-" + std::string(host) + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) +
+         "-" + output.filename().string();
+}
+} // namespace
+
+void
+WriteAtomicallyWithDataFiles(const std::string & outputPath, const std::function<void(const std::string &)> & writeTo)
+{
+  const fs::path  output(outputPath);
+  const fs::path  directory = output.parent_path();
+  const fs::path  temporary = directory / (TemporaryNameFor(outputPath) + ".d");
+  std::error_code ec;
+  try
+  {
+    fs::create_directory(temporary);
+    writeTo((temporary / output.filename()).string());
+    if (!fs::exists(temporary / output.filename(), ec))
+    {
+      throw std::runtime_error("cannot write '" + outputPath + "': the writer produced no file");
+    }
+    for (const auto & entry : fs::directory_iterator(temporary))
+    {
+      if (entry.path().filename() != output.filename())
+      {
+        fs::rename(entry.path(), directory / entry.path().filename()); // the data files first
+      }
+    }
+    fs::rename(temporary / output.filename(), output);
+  }
+  catch (const fs::filesystem_error & e)
+  {
+    fs::remove_all(temporary, ec);
+    throw std::runtime_error("cannot write '" + outputPath + "': " + e.code().message());
+  }
+  catch (...)
+  {
+    fs::remove_all(temporary, ec);
+    throw;
+  }
+  fs::remove_all(temporary, ec);
+}
+
+void
+WriteAtomically(const std::string & outputPath, const std::function<void(const std::string &)> & writeTo)
+{
+  const fs::path output(outputPath);
+  // Same directory (rename is atomic there), same ending (ITK chooses the format by extension).
+  const fs::path  temporary = output.parent_path() / TemporaryNameFor(outputPath);
+  std::error_code ec;
   try
   {
     writeTo(temporary.string());

@@ -47,6 +47,14 @@ CheckOutputDirectory(const std::string & commandName, const std::string & option
 void
 WriteAtomically(const std::string & outputPath, const std::function<void(const std::string &)> & writeTo);
 
+/** WriteAtomically for a header whose data go to files of their own that the header names without a directory
+ * (MetaImage .mhd, NRRD .nhdr, Analyze / NIfTI .hdr): writeTo(temporaryPath) writes outputPath's file name into a
+ * hidden temporary directory in outputPath's directory, from where every file written there is renamed into that
+ * directory, the header last. Each file is replaced whole; on any exception the temporary directory is removed and
+ * the exception rethrown. */
+void
+WriteAtomicallyWithDataFiles(const std::string & outputPath, const std::function<void(const std::string &)> & writeTo);
+
 /** Calls visit for every entry under root, recursively, leaving out hidden ones (a name starting with '.') and what
  * hidden directories hold; symbolic links to directories are not followed. */
 void

@@ -1416,7 +1416,7 @@ template <unsigned int VDimension>
 void
 WriteImage(const itk::Image<float, VDimension> * image, const std::string & path, bool compress)
 {
-  WriteAtomically(path, [image, compress, &path](const std::string & temporary) {
+  const auto write = [image, compress, &path](const std::string & temporary) {
     try
     {
       auto writer = itk::ImageFileWriter<itk::Image<float, VDimension>>::New();
@@ -1429,7 +1429,18 @@ WriteImage(const itk::Image<float, VDimension> * image, const std::string & path
     {
       throw std::runtime_error("cannot write image '" + path + "': " + ExceptionText(e));
     }
-  });
+  };
+  // A header with detached data names its data file by the header's own name: both are written under their final
+  // names (a temporary name would end up in the header).
+  const std::string lower = LowerCase(path);
+  if (EndsWith(lower, ".mhd") || EndsWith(lower, ".nhdr") || EndsWith(lower, ".hdr"))
+  {
+    WriteAtomicallyWithDataFiles(path, write);
+  }
+  else
+  {
+    WriteAtomically(path, write);
+  }
 }
 
 template void

@@ -52,44 +52,6 @@ Markdown(const tsallis::Phantom & phantom)
   return os.str();
 }
 
-/** Writes name.mhd and its compressed data name.zraw (MetaImage with detached data) into dir, each completely or not
- * at all: ITK writes both under their final names into a hidden directory of dir (the header names its data file
- * without a directory), from where the data file and then the header are renamed into dir. tsallis::WriteImage writes
- * one file atomically and cannot be used: the header would name the data file by its temporary name. */
-void
-WriteDetachedMetaImage(const tsallis::PhantomImageType * image, const std::filesystem::path & dir,
-                       const std::string & name)
-{
-  namespace fs = std::filesystem;
-  const fs::path  temporary = dir / (".tsallis-tmp-" + std::to_string(::getpid()) + "-" + name);
-  std::error_code ec;
-  fs::remove_all(temporary, ec);
-  fs::create_directories(temporary);
-  try
-  {
-    auto writer = itk::ImageFileWriter<tsallis::PhantomImageType>::New();
-    writer->SetInput(image);
-    writer->SetFileName((temporary / (name + ".mhd")).string());
-    writer->SetUseCompression(true);
-    writer->Update();
-    for (const std::string extension : { ".zraw", ".mhd" })
-    {
-      fs::rename(temporary / (name + extension), dir / (name + extension));
-    }
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    fs::remove_all(temporary, ec);
-    throw std::runtime_error("cannot write image '" + (dir / (name + ".mhd")).string() + "': " + e.GetDescription());
-  }
-  catch (...)
-  {
-    fs::remove_all(temporary, ec);
-    throw;
-  }
-  fs::remove_all(temporary, ec);
-}
-
 /** Writes a patient of the corpus generators (fuzzy, modern, inia, itk-head) into dir; returns the names written. */
 std::vector<std::string>
 WriteCorpusPhantom(const tsallis::CorpusPhantom & phantom, const std::filesystem::path & dir)
@@ -101,7 +63,7 @@ WriteCorpusPhantom(const tsallis::CorpusPhantom & phantom, const std::filesystem
   {
     if (phantom.extension == ".mhd")
     {
-      WriteDetachedMetaImage(m->image, dir, m->name);
+      tsallis::WriteImage<3>(m->image, (dir / (m->name + ".mhd")).string(), true);
       written.push_back(m->name + ".mhd");
       written.push_back(m->name + ".zraw");
       continue;
