@@ -85,6 +85,17 @@ PhantomImageType::Pointer
 Acquire(const PhantomImageType * model, const PhantomTransformType * imageToModel, const PhantomGeometry & g,
         unsigned int subSlices, float background);
 
+/** Samples the model through W on the geometry with a slice profile: every voxel is the weighted mean of the
+ * (linearly interpolated) points at the given offsets from its centre, in mm along the image's three axes. */
+PhantomImageType::Pointer
+AcquireAveraged(const PhantomImageType * model, const PhantomTransformType * imageToModel, const PhantomGeometry & g,
+                const std::vector<std::array<double, 3>> & offsets, const std::vector<double> & weights,
+                float background);
+
+/** The record of a slice profile: its kind, the offsets along the slice normal (mm) and the weights. */
+Json
+ProfileJson(const std::string & kind, const std::vector<double> & offsets, const std::vector<double> & weights);
+
 /** Anisotropic Gaussian blur of the model: FWHM in mm along its x, y and z axes. */
 PhantomImageType::Pointer
 BlurModel(const PhantomImageType * model, double fwhmX, double fwhmY, double fwhmZ);

@@ -365,6 +365,64 @@ Acquire(const PhantomImageType * model, const PhantomTransformType * imageToMode
   return image;
 }
 
+PhantomImageType::Pointer
+AcquireAveraged(const PhantomImageType * model, const PhantomTransformType * imageToModel, const PhantomGeometry & g,
+                const std::vector<std::array<double, 3>> & offsets, const std::vector<double> & weights,
+                float background)
+{
+  PhantomImageType::Pointer image;
+  double                    weightSum = 0.0;
+  for (std::size_t s = 0; s < offsets.size(); ++s)
+  {
+    PhantomGeometry shifted = g;
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      for (unsigned int k = 0; k < 3; ++k)
+      {
+        shifted.origin[r] += g.direction(r, k) * offsets[s][k];
+      }
+    }
+    const auto sampled = Acquire(model, imageToModel, shifted, 1, background);
+    const auto count = VoxelCount(sampled);
+    if (!image)
+    {
+      image = PhantomImageType::New();
+      image->CopyInformation(sampled);
+      image->SetOrigin(g.origin);
+      image->SetRegions(sampled->GetLargestPossibleRegion());
+      image->Allocate();
+      image->FillBuffer(0.0f);
+    }
+    const float * in = sampled->GetBufferPointer();
+    float *       out = image->GetBufferPointer();
+    for (std::size_t i = 0; i < count; ++i)
+    {
+      out[i] += static_cast<float>(weights[s] * in[i]);
+    }
+    weightSum += weights[s];
+  }
+  float *    out = image->GetBufferPointer();
+  const auto count = VoxelCount(image);
+  for (std::size_t i = 0; i < count; ++i)
+  {
+    out[i] = static_cast<float>(out[i] / weightSum);
+  }
+  return image;
+}
+
+Json
+ProfileJson(const std::string & kind, const std::vector<double> & offsets, const std::vector<double> & weights)
+{
+  Json o = Json::Array();
+  Json w = Json::Array();
+  for (std::size_t s = 0; s < offsets.size(); ++s)
+  {
+    o.Push(offsets[s]);
+    w.Push(weights[s]);
+  }
+  return Json::Object().Set("kind", kind).Set("offsets_mm", o).Set("weights", w);
+}
+
 /** Anisotropic Gaussian blur of the model: FWHM in mm along its x, y and z axes. */
 PhantomImageType::Pointer
 BlurModel(const PhantomImageType * model, double fwhmX, double fwhmY, double fwhmZ)

@@ -190,60 +190,16 @@ GeometryCentredAt(const itk::Size<3> & size, const std::array<double, 3> & spaci
   return g;
 }
 
-/** Samples the model through W on the geometry with a slice profile: every voxel is the weighted mean of the points
- * at the given offsets (mm) along its slice normal (linear interpolation). */
-PhantomImageType::Pointer
-AcquireWithProfile(const PhantomImageType * model, const PhantomTransformType * imageToModel, const PhantomGeometry & g,
-                   const std::vector<double> & offsets, const std::vector<double> & weights, float background)
+/** Offsets (mm) along the slice normal as offsets along the image's three axes. */
+std::vector<Vector3>
+AlongTheNormal(const std::vector<double> & offsets)
 {
-  PhantomImageType::Pointer image;
-  double                    weightSum = 0.0;
-  for (std::size_t s = 0; s < offsets.size(); ++s)
+  std::vector<Vector3> along;
+  for (const double o : offsets)
   {
-    PhantomGeometry shifted = g;
-    for (unsigned int r = 0; r < 3; ++r)
-    {
-      shifted.origin[r] = g.origin[r] + g.direction(r, 2) * offsets[s];
-    }
-    const auto sampled = Acquire(model, imageToModel, shifted, 1, background);
-    const auto n = VoxelCount(sampled);
-    if (!image)
-    {
-      image = PhantomImageType::New();
-      image->CopyInformation(sampled);
-      image->SetOrigin(g.origin);
-      image->SetRegions(sampled->GetLargestPossibleRegion());
-      image->Allocate();
-      image->FillBuffer(0.0f);
-    }
-    const float * in = sampled->GetBufferPointer();
-    float *       out = image->GetBufferPointer();
-    for (std::size_t i = 0; i < n; ++i)
-    {
-      out[i] += static_cast<float>(weights[s] * in[i]);
-    }
-    weightSum += weights[s];
+    along.push_back({ 0.0, 0.0, o });
   }
-  float *    out = image->GetBufferPointer();
-  const auto n = VoxelCount(image);
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    out[i] = static_cast<float>(out[i] / weightSum);
-  }
-  return image;
-}
-
-Json
-ProfileJson(const std::string & kind, const std::vector<double> & offsets, const std::vector<double> & weights)
-{
-  Json o = Json::Array();
-  Json w = Json::Array();
-  for (std::size_t s = 0; s < offsets.size(); ++s)
-  {
-    o.Push(offsets[s]);
-    w.Push(weights[s]);
-  }
-  return Json::Object().Set("kind", kind).Set("offsets_mm", o).Set("weights", w);
+  return along;
 }
 
 /** The 1 mm model: MR (T2-weighted), CT (HU) and PET (amyloid-like activity) images and the brain's centre. */
@@ -793,7 +749,7 @@ SynthesiseIniaPhantom(const std::string & directory, unsigned int seed, bool add
     mrWeights.push_back(std::clamp(2.5 - std::abs(o), 0.0, 1.0));
   }
   phantom.mr.image =
-    AcquireWithProfile(model.mr, phantom.mr.imageToModel, phantom.mr.geometry, mrOffsets, mrWeights, 0.0f);
+    AcquireAveraged(model.mr, phantom.mr.imageToModel, phantom.mr.geometry, AlongTheNormal(mrOffsets), mrWeights, 0.0f);
   // CT: a triangular profile of FWHM 3 mm (zero at +-3 mm), four sub-slices.
   const std::vector<double> ctOffsets = { -2.25, -0.75, 0.75, 2.25 };
   std::vector<double>       ctWeights;
@@ -801,8 +757,8 @@ SynthesiseIniaPhantom(const std::string & directory, unsigned int seed, bool add
   {
     ctWeights.push_back(1.0 - std::abs(o) / 3.0);
   }
-  phantom.ct.image =
-    AcquireWithProfile(model.ct, phantom.ct.imageToModel, phantom.ct.geometry, ctOffsets, ctWeights, -1000.0f);
+  phantom.ct.image = AcquireAveraged(
+    model.ct, phantom.ct.imageToModel, phantom.ct.geometry, AlongTheNormal(ctOffsets), ctWeights, -1000.0f);
   // PET: the sharp PSF, a broad scatter background, point sampling.
   {
     auto          blurred = BlurModel(model.pet, petFwhmXY, petFwhmXY, petFwhmZ);

@@ -555,63 +555,16 @@ BuildItkHeadModel(const std::string & directory, PhantomRandom & random)
   return result;
 }
 
-/** Samples the model through W on the geometry: every voxel is the weighted mean of the (linearly interpolated)
- * points at the given offsets (mm along the image's three axes) from its centre. */
-PhantomImageType::Pointer
-AcquireAveraged(const PhantomImageType * model, const PhantomTransformType * imageToModel, const PhantomGeometry & g,
-                const std::vector<Vector3> & offsets, const std::vector<double> & weights, float background)
+/** The offsets' components along the slice normal (the image's third axis), for the profile's record. */
+std::vector<double>
+NormalOffsets(const std::vector<Vector3> & offsets)
 {
-  PhantomImageType::Pointer image;
-  double                    weightSum = 0.0;
-  for (std::size_t s = 0; s < offsets.size(); ++s)
+  std::vector<double> normal;
+  for (const auto & o : offsets)
   {
-    PhantomGeometry shifted = g;
-    for (unsigned int r = 0; r < 3; ++r)
-    {
-      for (unsigned int k = 0; k < 3; ++k)
-      {
-        shifted.origin[r] += g.direction(r, k) * offsets[s][k];
-      }
-    }
-    const auto sampled = Acquire(model, imageToModel, shifted, 1, background);
-    const auto count = VoxelCount(sampled);
-    if (!image)
-    {
-      image = PhantomImageType::New();
-      image->CopyInformation(sampled);
-      image->SetOrigin(g.origin);
-      image->SetRegions(sampled->GetLargestPossibleRegion());
-      image->Allocate();
-      image->FillBuffer(0.0f);
-    }
-    const float * in = sampled->GetBufferPointer();
-    float *       out = image->GetBufferPointer();
-    for (std::size_t i = 0; i < count; ++i)
-    {
-      out[i] += static_cast<float>(weights[s] * in[i]);
-    }
-    weightSum += weights[s];
+    normal.push_back(o[2]);
   }
-  float *    out = image->GetBufferPointer();
-  const auto count = VoxelCount(image);
-  for (std::size_t i = 0; i < count; ++i)
-  {
-    out[i] = static_cast<float>(out[i] / weightSum);
-  }
-  return image;
-}
-
-Json
-SliceProfileJson(const std::string & kind, const std::vector<Vector3> & offsets, const std::vector<double> & weights)
-{
-  Json o = Json::Array();
-  Json w = Json::Array();
-  for (std::size_t s = 0; s < offsets.size(); ++s)
-  {
-    o.Push(offsets[s][2]);
-    w.Push(weights[s]);
-  }
-  return Json::Object().Set("kind", kind).Set("offsets_mm", o).Set("weights", w);
+  return normal;
 }
 
 /** The sagittal MR's direction cosines: rows along +y (posterior), columns along -z (head to foot), slices along +x
@@ -791,13 +744,14 @@ SynthesiseItkHeadPhantom(const std::string & directory, unsigned int seed, bool 
   }
   phantom.mr.image =
     AcquireAveraged(model.mr, phantom.mr.imageToModel, phantom.mr.geometry, mrOffsets, mrWeights, 0.0f);
-  phantom.mr.acquisition = Json::Object()
-                             .Set("weighting", "proton density")
-                             .Set("orientation", "sagittal 2D slices (slice normal along the head's left-right axis)")
-                             .Set("slice_thickness_mm", 3.0)
-                             .Set("slice_gap_mm", 1.0)
-                             .Set("slab_shift_mm_model_x", mrSlabShift)
-                             .Set("slice_profile", SliceProfileJson("cos^2, FWHM 3 mm", mrOffsets, mrWeights));
+  phantom.mr.acquisition =
+    Json::Object()
+      .Set("weighting", "proton density")
+      .Set("orientation", "sagittal 2D slices (slice normal along the head's left-right axis)")
+      .Set("slice_thickness_mm", 3.0)
+      .Set("slice_gap_mm", 1.0)
+      .Set("slab_shift_mm_model_x", mrSlabShift)
+      .Set("slice_profile", ProfileJson("cos^2, FWHM 3 mm", NormalOffsets(mrOffsets), mrWeights));
   phantom.mr.acquisition.Set("bias", ApplyLoopCoil(phantom.mr.image, phantom.mr.geometry, random));
 
   // CT: a 2 mm box convolved with a Gaussian of sigma 0.45 mm, five sub-slices 0.8 mm apart.
@@ -816,7 +770,8 @@ SynthesiseItkHeadPhantom(const std::string & directory, unsigned int seed, bool 
     Json::Object()
       .Set("coverage_mm", 112.0)
       .Set("slice_profile",
-           SliceProfileJson("2 mm box convolved with a Gaussian of sigma 0.45 mm (erf edges)", ctOffsets, ctWeights));
+           ProfileJson(
+             "2 mm box convolved with a Gaussian of sigma 0.45 mm (erf edges)", NormalOffsets(ctOffsets), ctWeights));
 
   // PET: a Gaussian core with a tail, scatter, the mean over each voxel (2 x 2 x 2 sub-samples).
   {
