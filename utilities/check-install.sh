@@ -44,7 +44,10 @@ if [ "$1" = "--itk" ]; then
     cat "$TMP/examples.build.log" >&2
     exit 1
   }
-  TSALLIS_REQUIRE_DATA=1 ctest --test-dir "$TMP/examples" --output-on-failure
+  # ITK installs its shared libraries without a run path, so in a prefix outside the loader's directories they find
+  # each other (libITKIONIFTI needs libITKniftiio, for example) only through LD_LIBRARY_PATH, as for any such install.
+  LD_LIBRARY_PATH="$TMP/itk/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" TSALLIS_REQUIRE_DATA=1 \
+    ctest --test-dir "$TMP/examples" --output-on-failure
   echo "install: find_package(ITK COMPONENTS TsallisRegistration) works from the ITK install tree"
   exit 0
 fi
