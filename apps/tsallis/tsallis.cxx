@@ -19,7 +19,9 @@ struct Command
 
 const Command commands[] = {
   { "register", tsallis::RunRegisterCommand, "register a moving image to a fixed image" },
-  { "phantom", tsallis::RunPhantomCommand, "synthesise a RIRE-like MR/CT/PET patient from Colin27 with known poses" },
+  { "phantom",
+    tsallis::RunPhantomCommand,
+    "synthesise a RIRE-like MR/CT/PET patient with known poses (five generators)" },
   { "overlap", tsallis::RunOverlapCommand, "experiment 1: the half-circle overlap simulation" },
   { "clinical", tsallis::RunClinicalCommand, "experiment 3: RIRE-protocol accuracy over patients and measures" },
   { "report", tsallis::RunReportCommand, "gather a study directory's tables and figures into report.md" },
