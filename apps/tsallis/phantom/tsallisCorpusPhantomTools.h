@@ -111,9 +111,10 @@ AddRicianNoise(PhantomImageType * image, PhantomRandom & random, double sigma);
 void
 AddGaussianNoise(PhantomImageType * image, PhantomRandom & random, double sigma);
 
-/** Poisson counts of mean countsPerUnit * value, divided back by countsPerUnit. */
+/** Poisson counts of mean countsPerUnit * (value + floor), divided back by countsPerUnit, less the floor (a randoms
+ * floor that a scanner subtracts; 0: plain counts of the value). */
 void
-AddPoissonNoise(PhantomImageType * image, PhantomRandom & random, double countsPerUnit);
+AddPoissonNoise(PhantomImageType * image, PhantomRandom & random, double countsPerUnit, double floor = 0.0);
 
 /** [a, b, c] as JSON. */
 Json

@@ -519,13 +519,13 @@ AddGaussianNoise(PhantomImageType * image, PhantomRandom & random, double sigma)
 
 /** Poisson counts of mean countsPerUnit * value, divided back by countsPerUnit. */
 void
-AddPoissonNoise(PhantomImageType * image, PhantomRandom & random, double countsPerUnit)
+AddPoissonNoise(PhantomImageType * image, PhantomRandom & random, double countsPerUnit, double floor)
 {
   float *           p = image->GetBufferPointer();
   const std::size_t n = VoxelCount(image);
   for (std::size_t i = 0; i < n; ++i)
   {
-    p[i] = static_cast<float>(random.Poisson(countsPerUnit * std::max(0.0f, p[i])) / countsPerUnit);
+    p[i] = static_cast<float>(random.Poisson(countsPerUnit * (std::max(0.0f, p[i]) + floor)) / countsPerUnit - floor);
   }
 }
 

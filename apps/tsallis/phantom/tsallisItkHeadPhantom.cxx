@@ -807,16 +807,7 @@ SynthesiseItkHeadPhantom(const std::string & directory, unsigned int seed, bool 
   {
     AddRicianNoise(phantom.mr.image, random, 2.5);
     AddCorrelatedCtNoise(phantom.ct.image, random, ctNoise);
-    {
-      constexpr double countsPerUnit = 8.0;
-      float *          p = phantom.pet.image->GetBufferPointer();
-      const auto       count = VoxelCount(phantom.pet.image);
-      for (std::size_t i = 0; i < count; ++i)
-      {
-        const double mean = countsPerUnit * (std::max(0.0f, p[i]) + randoms);
-        p[i] = static_cast<float>(random.Poisson(mean) / countsPerUnit - randoms);
-      }
-    }
+    AddPoissonNoise(phantom.pet.image, random, 8.0, randoms);
     phantom.mr.acquisition.Set("noise", "Rician, sigma 2.5");
     phantom.ct.acquisition.Set("noise", "Gaussian, correlated in the slice (sigma 0.7 mm filter)")
       .Set("noise_sigma_hu", ctNoise);
