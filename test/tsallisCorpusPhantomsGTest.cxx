@@ -358,33 +358,45 @@ MeansWhere(const tsallis::CorpusPhantom & phantom, double mrLow, double mrHigh, 
 }
 } // namespace
 
-TEST(TsallisCorpusPhantomNames, IniaMissingLabelTemplateNamesThePackage)
+namespace
 {
-  const fs::path t1 = fs::path(TemplateDirectory()) / "inia19-t1-brain.nii.gz";
-  if (!fs::exists(t1))
+/** A generator given a data directory that holds its first input file but not the second: an InputError naming the
+ * missing file and the Debian package that has it. */
+void
+ExpectMissingInputNamesThePackage(const std::string & generator, const fs::path & present, const std::string & missing,
+                                  const std::string & package)
+{
+  if (!fs::exists(present))
   {
     if (CorpusDataRequired())
     {
-      FAIL() << "missing test data " << t1 << " (TSALLIS_REQUIRE_DATA=1)";
+      FAIL() << "missing test data " << present << " (TSALLIS_REQUIRE_DATA=1)";
     }
-    GTEST_SKIP() << "missing test data " << t1;
+    GTEST_SKIP() << "missing test data " << present;
   }
-  // A template directory with the T1 but without the NeuroMaps labels.
-  const fs::path dir = fs::temp_directory_path() / ("tsallis-inia-missing-" + std::to_string(::getpid()));
+  const fs::path dir = fs::temp_directory_path() / ("tsallis-" + generator + "-missing-" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  fs::copy_file(t1, dir / t1.filename(), fs::copy_options::overwrite_existing);
+  fs::copy_file(present, dir / present.filename(), fs::copy_options::overwrite_existing);
   try
   {
-    tsallis::SynthesiseCorpusPhantom("inia", dir.string(), 1, false);
-    ADD_FAILURE() << "no InputError without inia19-NeuroMaps.nii.gz";
+    tsallis::SynthesiseCorpusPhantom(generator, dir.string(), 1, false);
+    ADD_FAILURE() << "no InputError without " << missing;
   }
   catch (const tsallis::InputError & e)
   {
     const std::string message = e.what();
-    EXPECT_NE(message.find("inia19-NeuroMaps.nii.gz"), std::string::npos) << message;
-    EXPECT_NE(message.find("mricron-data"), std::string::npos) << message;
+    EXPECT_NE(message.find(missing), std::string::npos) << message;
+    EXPECT_NE(message.find(package), std::string::npos) << message;
   }
   fs::remove_all(dir);
+}
+} // namespace
+
+// A template directory with the T1 but without the NeuroMaps labels.
+TEST(TsallisCorpusPhantomNames, IniaMissingLabelTemplateNamesThePackage)
+{
+  ExpectMissingInputNamesThePackage(
+    "inia", fs::path(TemplateDirectory()) / "inia19-t1-brain.nii.gz", "inia19-NeuroMaps.nii.gz", "mricron-data");
 }
 
 TEST_F(TsallisCorpusPhantoms, IniaGrids)
@@ -591,33 +603,13 @@ StatisticsOfBox(const tsallis::PhantomImageType * image, const itk::Index<3> & f
 }
 } // namespace
 
+// A data directory with the T1 but without the brain mask.
 TEST(TsallisCorpusPhantomNames, ItkHeadMissingMaskNamesThePackage)
 {
-  const fs::path t1 = fs::path(TSALLIS_ITK_EXAMPLES_DATA) / "KmeansTest_T1UCharRaw.nii.gz";
-  if (!fs::exists(t1))
-  {
-    if (CorpusDataRequired())
-    {
-      FAIL() << "missing test data " << t1 << " (TSALLIS_REQUIRE_DATA=1)";
-    }
-    GTEST_SKIP() << "missing test data " << t1;
-  }
-  // A data directory with the T1 but without the brain mask.
-  const fs::path dir = fs::temp_directory_path() / ("tsallis-itk-head-missing-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  fs::copy_file(t1, dir / t1.filename(), fs::copy_options::overwrite_existing);
-  try
-  {
-    tsallis::SynthesiseCorpusPhantom("itk-head", dir.string(), 1, false);
-    ADD_FAILURE() << "no InputError without KmeansTest_T1RawSkullStrip.nii.gz";
-  }
-  catch (const tsallis::InputError & e)
-  {
-    const std::string message = e.what();
-    EXPECT_NE(message.find("KmeansTest_T1RawSkullStrip.nii.gz"), std::string::npos) << message;
-    EXPECT_NE(message.find("insighttoolkit5-examples"), std::string::npos) << message;
-  }
-  fs::remove_all(dir);
+  ExpectMissingInputNamesThePackage("itk-head",
+                                    fs::path(TSALLIS_ITK_EXAMPLES_DATA) / "KmeansTest_T1UCharRaw.nii.gz",
+                                    "KmeansTest_T1RawSkullStrip.nii.gz",
+                                    "insighttoolkit5-examples");
 }
 
 TEST_F(TsallisCorpusPhantoms, ItkHeadGrids)
