@@ -206,14 +206,17 @@ public:
    *   and three fewer halvings of the last step); in 2D 4, 1.5 mm, final step 1.5/32 mm, 1.5 mm pixels, because a
    *   2 mm grid leaves a 256 x 256 mm slice 16384 samples for the 4096 cells of a 64 x 64 joint histogram. Both
    *   take voxel sizes into the effective resolution in quadrature (QuadratureResolution), do not blur the sharper
-   *   image when resolutions are given (BlurToMatch off) but leave out its border of 2 matching sigmas
-   *   (MatchedBorderExclusion), and end with a parabolic refinement over a quarter of the finest resolution
-   *   (FinalRefinementDivisor 4), after a Parzen-window stage from finest/16 mm (FinestLevelParzenWindow);
-   * - "accurate": the paper's levels and steps (6, 3, 1.5 mm, final step 1.5/256 mm), no matching blur with a border
-   *   of 3 matching sigmas left out, a Parzen-window stage from 1.5/16 mm (FinestLevelParzenWindow) and the
-   *   parabolic refinement over 1.5/4 mm.
-   * The fast and accurate values were chosen on phantoms of three generators (colin-rire, fuzzy, modern) and then
-   * measured on a fourth that no choice was made on (inia): see the README's "Accuracy across phantom generators".
+   *   image when resolutions are given (BlurToMatch off), leave out no border (MatchedBorderExclusion 0), and end
+   *   with a parabolic refinement over a quarter of the finest resolution (FinalRefinementDivisor 4), after a
+   *   Parzen-window stage from finest/16 mm (FinestLevelParzenWindow);
+   * - "accurate": the paper's levels and steps (6, 3, 1.5 mm, final step 1.5/256 mm), no matching blur and no border
+   *   exclusion, a Parzen-window stage from 1.5/16 mm (FinestLevelParzenWindow) and the parabolic refinement over
+   *   1.5/4 mm.
+   * Neither fast nor accurate uses the images' FWHMs (SetFixedImageFWHM, SetMovingImageFWHM) unless BlurToMatch or
+   * MatchedBorderExclusion is set: their results do not depend on an assumed PET resolution.
+   * The fast and accurate values were chosen on phantoms of four generators (colin-rire, fuzzy, modern, inia), each
+   * value the one whose worst ratio to elastix's error over the generators was the smallest, and then measured on a
+   * fifth that no choice was made on (itk-head): see the README's "Accuracy across phantom generators".
    * Throws itk::ExceptionObject for any other name. */
   static Schedule
   GetPresetSchedule(const std::string & name);

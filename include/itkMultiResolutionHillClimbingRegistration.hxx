@@ -106,11 +106,11 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetPresetSch
   if (name == "fast")
   {
     const double finest = ImageDimension == 2 ? 1.5 : 2.0;
-    return Schedule{ "fast", { 4.0, finest }, 32.0, 0.0, 2.0, 4.0, true, false, true };
+    return Schedule{ "fast", { 4.0, finest }, 32.0, 0.0, 0.0, 4.0, true, false, true };
   }
   if (name == "accurate")
   {
-    return Schedule{ "accurate", { 6.0, 3.0, 1.5 }, 256.0, 0.0, 3.0, 4.0, false, false, true };
+    return Schedule{ "accurate", { 6.0, 3.0, 1.5 }, 256.0, 0.0, 0.0, 4.0, false, false, true };
   }
   itkGenericExceptionMacro("Unknown schedule preset '" << name << "': the presets are paper, fast and accurate.");
 }

@@ -947,7 +947,7 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
     itk::MultiResolutionHillClimbingRegistration<itk::Image<float, 3>>::GetPresetSchedule("fast").samplingResolutions;
   EXPECT_EQ(fast3D, std::vector<double>({ 4.0, 2.0 }));
   EXPECT_EQ(fast.finalStepDivisor, 32.0);
-  EXPECT_EQ(fast.matchedBorderExclusion, 2.0);
+  EXPECT_EQ(fast.matchedBorderExclusion, 0.0);
   EXPECT_EQ(fast.finalRefinementDivisor, 4.0);
   EXPECT_TRUE(fast.quadratureResolution);
   EXPECT_FALSE(fast.blurToMatch);
@@ -957,7 +957,7 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
   const auto accurate = RegistrationType::GetPresetSchedule("accurate");
   EXPECT_EQ(accurate.samplingResolutions, paper.samplingResolutions);
   EXPECT_EQ(accurate.finalStepDivisor, 256.0);
-  EXPECT_EQ(accurate.matchedBorderExclusion, 3.0);
+  EXPECT_EQ(accurate.matchedBorderExclusion, 0.0);
   EXPECT_EQ(accurate.finalRefinementDivisor, 4.0);
   EXPECT_FALSE(accurate.quadratureResolution);
   EXPECT_FALSE(accurate.blurToMatch);
@@ -997,7 +997,7 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
   registration->SetSchedule(fast);
   EXPECT_EQ(registration->GetSamplingResolutions(), fast.samplingResolutions);
   EXPECT_EQ(registration->GetFinalStepDivisor(), 32.0);
-  EXPECT_EQ(registration->GetMatchedBorderExclusion(), 2.0);
+  EXPECT_EQ(registration->GetMatchedBorderExclusion(), 0.0);
   EXPECT_FALSE(registration->GetBlurToMatch());
   EXPECT_EQ(registration->GetFinalRefinementDivisor(), 4.0);
   EXPECT_TRUE(registration->GetQuadratureResolution());
@@ -1149,16 +1149,24 @@ TEST(MultiResolutionHillClimbingRegistration, BlurToMatchOffKeepsValuesAndCropsT
 
 // The fast schedule recovers a shift the test applied itself, with the same result for 1 and 2 threads (nearest-bin
 // histograms, and the fixed-point Parzen window histograms of its last level, are integer sums, so the values, and
-// hence the path, do not depend on the work split).
+// hence the path, do not depend on the work split). Its result does not depend on the FWHMs given (it neither blurs
+// nor leaves out a border), unless a border exclusion is asked for.
 TEST(MultiResolutionHillClimbingRegistration, FastScheduleRecoversAKnownShiftForAnyThreadCount)
 {
   using RegistrationType = itk::MultiResolutionHillClimbingRegistration<ImageType, ImageType>;
   const auto              fixed = MakeBlob(24.0, 22.0, 1.0);
   const auto              moving = MakeBlob(26.5, 20.75, 1.0); // moving = fixed shifted by (2.5, -1.25) mm
   const itk::ThreadIdType savedThreads = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
-  // Without resolution matching, and with it (the fixed blob blurred from 1 to 4 mm, in quadrature, and its border
-  // left out): the refinement, the quadrature rule and the border exclusion all run.
-  for (bool matched : { false, true })
+  // No FWHMs; a moving FWHM of 4 and of 8 mm; and 4 mm with a border of 2 matching sigmas (in quadrature) left out
+  // of the fixed blob: the refinement, the quadrature rule and the border exclusion all run.
+  struct Variant
+  {
+    double movingFWHM;
+    double border;
+  };
+  const Variant       variants[] = { { 0.0, 0.0 }, { 4.0, 0.0 }, { 8.0, 0.0 }, { 4.0, 2.0 } };
+  std::vector<double> unbordered;
+  for (const auto & variant : variants)
   {
     std::vector<double> results[2];
     for (unsigned int threads : { 1u, 2u })
@@ -1171,34 +1179,44 @@ TEST(MultiResolutionHillClimbingRegistration, FastScheduleRecoversAKnownShiftFor
       metric->SetNumberOfHistogramBins(32);
       registration->SetMetric(metric);
       registration->SetSchedule(RegistrationType::GetPresetSchedule("fast"));
-      if (matched)
+      if (variant.movingFWHM > 0.0)
       {
         registration->SetFixedImageFWHM(1.0);
-        registration->SetMovingImageFWHM(4.0);
+        registration->SetMovingImageFWHM(variant.movingFWHM);
       }
+      registration->SetMatchedBorderExclusion(variant.border);
       registration->Update();
       EXPECT_EQ(metric->GetNumberOfWorkUnitsUsed(), threads);
       const auto & last = registration->GetLevelReports().back();
       EXPECT_NE(last.stopCondition.find("parabolic refinement"), std::string::npos) << last.stopCondition;
-      if (matched)
-      {
-        // 2 sigmas of sqrt(17 - 2) / 2.3548 mm = 3.29 mm: 4 pixels of 1 mm off each side, before the 1.5 mm
-        // resampling.
-        const auto size = registration->GetPreprocessedFixedImage()->GetLargestPossibleRegion().GetSize();
-        const auto spacing = registration->GetPreprocessedFixedImage()->GetSpacing();
-        EXPECT_NEAR(size[0] * spacing[0], 48.0 - 8.0, 1.5);
-      }
+      const auto size = registration->GetPreprocessedFixedImage()->GetLargestPossibleRegion().GetSize();
+      const auto spacing = registration->GetPreprocessedFixedImage()->GetSpacing();
+      // 2 sigmas of sqrt(17 - 2) / 2.3548 mm = 3.29 mm: 4 pixels of 1 mm off each side, before the 1.5 mm
+      // resampling; nothing left out without the border exclusion.
+      EXPECT_NEAR(size[0] * spacing[0], variant.border > 0.0 ? 48.0 - 8.0 : 48.0, 1.5) << variant.movingFWHM;
       const auto * transform = registration->GetTransform();
       // Fixed -> moving: the translation of the blob centre.
       ImageType::PointType centre;
       centre[0] = 24.0;
       centre[1] = 22.0;
       const auto mapped = transform->TransformPoint(centre);
-      EXPECT_NEAR(mapped[0], 26.5, 0.1) << "matched " << matched;
-      EXPECT_NEAR(mapped[1], 20.75, 0.1) << "matched " << matched;
+      EXPECT_NEAR(mapped[0], 26.5, 0.1) << variant.movingFWHM << ' ' << variant.border;
+      EXPECT_NEAR(mapped[1], 20.75, 0.1) << variant.movingFWHM << ' ' << variant.border;
       results[threads - 1].assign(transform->GetParameters().begin(), transform->GetParameters().end());
     }
-    EXPECT_EQ(results[0], results[1]) << "matched " << matched;
+    EXPECT_EQ(results[0], results[1]) << variant.movingFWHM << ' ' << variant.border;
+    if (variant.border == 0.0)
+    {
+      if (unbordered.empty())
+      {
+        unbordered = results[0];
+      }
+      EXPECT_EQ(results[0], unbordered) << "the FWHM " << variant.movingFWHM << " changed the fast preset's result";
+    }
+    else
+    {
+      EXPECT_NE(results[0], unbordered) << "the border exclusion changed nothing";
+    }
   }
   itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(savedThreads);
 }

@@ -323,7 +323,7 @@ TEST(TsallisCaptureRange, DefaultMeasuresAndPresetAreRecorded)
   EXPECT_EQ(fast.registration.levels, std::vector<double>({ 4.0, 2.0 }));
   EXPECT_EQ(fast.registration.finalStepDivisor, 32.0);
   EXPECT_EQ(fast.registration.finalRefinementDivisor, 4.0);
-  EXPECT_EQ(fast.registration.matchedBorderExclusion, 2.0);
+  EXPECT_EQ(fast.registration.matchedBorderExclusion, 0.0);
   EXPECT_FALSE(fast.registration.blurToMatch);
   EXPECT_TRUE(fast.registration.quadratureResolution);
   EXPECT_EQ(tsallis::ScheduleName(fast.registration), "fast");

@@ -396,28 +396,21 @@ TEST(RegistrationSchedule, PresetsAndTheOptionsThatReplaceThem)
   {
     EXPECT_EQ(std::string(e.what()), "tsallis register: --preset must be one of paper, fast, accurate, got 'quick'");
   }
-  // The accurate preset: the paper's levels with the border, refinement and no-blur settings; the same values given
+  // The accurate preset: the paper's levels with the refinement and no-blur settings; the same values given
   // one by one on top of the paper preset are named accurate too.
   const auto accurate = read({ "--preset", "accurate" });
   EXPECT_EQ(accurate.levels, std::vector<double>({ 6.0, 3.0, 1.5 }));
-  EXPECT_EQ(accurate.matchedBorderExclusion, 3.0);
+  EXPECT_EQ(accurate.matchedBorderExclusion, 0.0);
   EXPECT_EQ(accurate.finalRefinementDivisor, 4.0);
   EXPECT_FALSE(accurate.blurToMatch);
   EXPECT_FALSE(accurate.quadratureResolution);
   EXPECT_TRUE(accurate.finestLevelParzenWindow);
   EXPECT_FALSE(read({ "--preset", "paper" }).finestLevelParzenWindow);
   EXPECT_EQ(tsallis::ScheduleName(accurate), "accurate");
-  EXPECT_EQ(tsallis::ScheduleName(read({ "--preset",
-                                         "paper",
-                                         "--border-exclusion",
-                                         "3",
-                                         "--refinement-divisor",
-                                         "4",
-                                         "--match-blur",
-                                         "off",
-                                         "--finest-histogram",
-                                         "parzen" })),
-            "accurate");
+  EXPECT_EQ(
+    tsallis::ScheduleName(read(
+      { "--preset", "paper", "--refinement-divisor", "4", "--match-blur", "off", "--finest-histogram", "parzen" })),
+    "accurate");
   EXPECT_EQ(tsallis::ScheduleName(read({ "--preset", "accurate", "--finest-histogram", "nearest" })), "custom");
   EXPECT_FALSE(read({ "--preset", "fast", "--finest-histogram", "nearest" }).finestLevelParzenWindow);
   EXPECT_EQ(tsallis::ScheduleName(read({ "--preset", "accurate", "--match-blur", "on" })), "custom");
