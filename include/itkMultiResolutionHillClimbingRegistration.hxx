@@ -105,7 +105,7 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::GetPresetSch
   }
   if (name == "fast")
   {
-    const double finest = ImageDimension == 2 ? 1.5 : 2.0;
+    const double finest = ImageDimension == 2 ? 1.5 : 3.0;
     return Schedule{ "fast", { 4.0, finest }, 32.0, 0.0, 0.0, 4.0, true, false, true };
   }
   if (name == "accurate")

@@ -940,12 +940,12 @@ TEST(MultiResolutionHillClimbingRegistration, SchedulePresets)
   EXPECT_EQ(paper.matchedBorderExclusion, 0.0);
   EXPECT_EQ(paper.finalRefinementDivisor, 0.0);
   EXPECT_FALSE(paper.quadratureResolution);
-  // ImageType is 2D: the fast preset ends at 1.5 mm there, at 2 mm in 3D.
+  // ImageType is 2D: the fast preset ends at 1.5 mm there, at 3 mm in 3D.
   const auto fast = RegistrationType::GetPresetSchedule("fast");
   EXPECT_EQ(fast.samplingResolutions, std::vector<double>({ 4.0, 1.5 }));
   const auto fast3D =
     itk::MultiResolutionHillClimbingRegistration<itk::Image<float, 3>>::GetPresetSchedule("fast").samplingResolutions;
-  EXPECT_EQ(fast3D, std::vector<double>({ 4.0, 2.0 }));
+  EXPECT_EQ(fast3D, std::vector<double>({ 4.0, 3.0 }));
   EXPECT_EQ(fast.finalStepDivisor, 32.0);
   EXPECT_EQ(fast.matchedBorderExclusion, 0.0);
   EXPECT_EQ(fast.finalRefinementDivisor, 4.0);

@@ -320,7 +320,7 @@ TEST(TsallisCaptureRange, DefaultMeasuresAndPresetAreRecorded)
   tsallis::CaptureRangeOptions fast;
   ASSERT_TRUE(tsallis::ParseCaptureRangeArguments(
     { "--fixed", "f.nii", "--moving", "m.nii", "--truth", "t.tfm", "--out", "o", "--preset", "fast" }, fast, nullptr));
-  EXPECT_EQ(fast.registration.levels, std::vector<double>({ 4.0, 2.0 }));
+  EXPECT_EQ(fast.registration.levels, std::vector<double>({ 4.0, 3.0 }));
   EXPECT_EQ(fast.registration.finalStepDivisor, 32.0);
   EXPECT_EQ(fast.registration.finalRefinementDivisor, 4.0);
   EXPECT_EQ(fast.registration.matchedBorderExclusion, 0.0);

@@ -377,11 +377,11 @@ TEST(RegistrationSchedule, PresetsAndTheOptionsThatReplaceThem)
   EXPECT_EQ(paper.finalStepDivisor, 256.0);
   EXPECT_EQ(tsallis::ScheduleName(paper), "paper");
   const auto fast = read({ "--preset", "fast" });
-  EXPECT_EQ(fast.levels, std::vector<double>({ 4.0, 2.0 }));
+  EXPECT_EQ(fast.levels, std::vector<double>({ 4.0, 3.0 }));
   EXPECT_EQ(fast.finalStepDivisor, 32.0);
   EXPECT_EQ(tsallis::ScheduleName(fast), "fast");
   EXPECT_TRUE(fast.levelsFromPreset);
-  EXPECT_FALSE(read({ "--preset", "fast", "--levels", "4,2" }).levelsFromPreset);
+  EXPECT_FALSE(read({ "--preset", "fast", "--levels", "4,3" }).levelsFromPreset);
   const auto custom = read({ "--preset", "fast", "--levels", "3,1.5" });
   EXPECT_EQ(custom.levels, std::vector<double>({ 3.0, 1.5 }));
   EXPECT_EQ(custom.finalStepDivisor, 32.0);
@@ -489,10 +489,10 @@ TEST(RegistrationSchedule, FastPresetOnTheClassicPairForOneAndTwoThreads)
   itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(saved);
   EXPECT_EQ(parameters[0], parameters[1]);
 
-  // Levels given explicitly (--preset fast --levels 4,2) are run as given, in 2D too.
+  // Levels given explicitly (--preset fast --levels 4,3) are run as given, in 2D too.
   options.levelsFromPreset = false;
   const auto given = tsallis::RegisterImages<2>(fixed, moving, options);
   ASSERT_EQ(given.levels.size(), 3u);
-  EXPECT_EQ(given.levels[1].samplingResolution, 2.0);
+  EXPECT_EQ(given.levels[1].samplingResolution, 3.0);
   EXPECT_EQ(given.schedule, "custom");
 }
