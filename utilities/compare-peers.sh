@@ -21,8 +21,8 @@
 # with the true MR -> CT and MR -> PET transforms). Fixed = mr.nii.gz, moving = ct.nii.gz or pet.nii.gz. Methods:
 #   tsallis      this project: the paper's pipeline, `tsallis register --metric nmi` (hill climbing, 64 bins,
 #                levels 6, 3, 1.5 mm; PET with resolution matching --fixed-fwhm mr --moving-fwhm pet);
-#   tsallis-fast the same with `--preset fast` (levels 4, 2 mm, final step 2/32 mm, parabolic refinement,
-#                quadrature resolution, 5-sigma border of the blurred image left out; see the README);
+#   tsallis-fast the same with `--preset fast` (levels 4, 3 mm, final step 3/32 mm, parabolic refinement,
+#                no matching blur and no border left out; see the README);
 #   elastix      (Debian package elastix, on PATH): rigid EulerTransform, NormalizedMutualInformation, 64 bins,
 #                4 resolutions of a smoothing pyramid, AdaptiveStochasticGradientDescent, 500 iterations per
 #                resolution, 4096 random samples, centres aligned at the start (AutomaticTransformInitialization
