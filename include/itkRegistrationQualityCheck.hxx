@@ -18,6 +18,7 @@
 #ifndef itkRegistrationQualityCheck_hxx
 #define itkRegistrationQualityCheck_hxx
 
+#include "itkRegistrationQualityCheck.h"
 #include "itkMath.h"
 
 #include <algorithm>
