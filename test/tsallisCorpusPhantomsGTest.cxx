@@ -135,6 +135,30 @@ Mean(const tsallis::PhantomImageType * image)
   }
   return sum / static_cast<double>(n);
 }
+/** Fractions of a CT's voxels above boneHu and below -990 HU (air), and its highest value. */
+struct CtCensus
+{
+  double bone;
+  double air;
+  float  highest;
+};
+
+CtCensus
+CountCt(const tsallis::PhantomImageType * image, float boneHu)
+{
+  const auto * ct = image->GetBufferPointer();
+  const auto   n = image->GetPixelContainer()->Size();
+  std::size_t  bone = 0;
+  std::size_t  air = 0;
+  float        highest = -2000.0f;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    bone += ct[i] > boneHu ? 1 : 0;
+    air += ct[i] < -990.0f ? 1 : 0;
+    highest = std::max(highest, ct[i]);
+  }
+  return { static_cast<double>(bone) / n, static_cast<double>(air) / n, highest };
+}
 } // namespace
 
 TEST(TsallisCorpusPhantomNames, GeneratorsAndErrors)
@@ -507,21 +531,11 @@ TEST_F(TsallisCorpusPhantoms, IniaIntensityModel)
   TSALLIS_NEED_TEMPLATES("inia");
   const auto & phantom = Get("inia");
   // CT: air, bone of 1500-1900 HU tables, and the headrest and table outside the head.
-  const auto * ct = phantom.ct.image->GetBufferPointer();
-  const auto   n = phantom.ct.image->GetPixelContainer()->Size();
-  std::size_t  bone = 0;
-  std::size_t  air = 0;
-  float        highest = -2000.0f;
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    bone += ct[i] > 1000.0f ? 1 : 0;
-    air += ct[i] < -990.0f ? 1 : 0;
-    highest = std::max(highest, ct[i]);
-  }
-  EXPECT_GT(static_cast<double>(bone) / n, 0.005);
-  EXPECT_GT(static_cast<double>(air) / n, 0.2);
-  EXPECT_GE(highest, 1450.0f);
-  EXPECT_LE(highest, 1950.0f);
+  const CtCensus ct = CountCt(phantom.ct.image, 1000.0f);
+  EXPECT_GT(ct.bone, 0.005);
+  EXPECT_GT(ct.air, 0.2);
+  EXPECT_GE(ct.highest, 1450.0f);
+  EXPECT_LE(ct.highest, 1950.0f);
   const auto json = tsallis::DescribeCorpusPhantom(phantom).Dump(0);
   EXPECT_NE(json.find("\"headrest\""), std::string::npos);
 
@@ -815,23 +829,13 @@ TEST_F(TsallisCorpusPhantoms, ItkHeadIntensityModel)
   TSALLIS_NEED_TEMPLATES("itk-head");
   const auto & phantom = Get("itk-head");
   // CT: air, the subject's skull (bone 1200-1600 HU, never above), some of it nearly pure.
-  const auto * ct = phantom.ct.image->GetBufferPointer();
-  const auto   n = phantom.ct.image->GetPixelContainer()->Size();
-  std::size_t  bone = 0;
-  std::size_t  air = 0;
-  float        highest = -2000.0f;
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    bone += ct[i] > 600.0f ? 1 : 0;
-    air += ct[i] < -990.0f ? 1 : 0;
-    highest = std::max(highest, ct[i]);
-  }
-  std::cout << "itk-head seed 3 CT: bone > 600 HU " << static_cast<double>(bone) / n << ", air "
-            << static_cast<double>(air) / n << ", highest " << highest << "\n";
-  EXPECT_GT(static_cast<double>(bone) / n, 0.01);
-  EXPECT_GT(static_cast<double>(air) / n, 0.3);
-  EXPECT_GE(highest, 1000.0f);
-  EXPECT_LE(highest, 1600.0f);
+  const CtCensus ct = CountCt(phantom.ct.image, 600.0f);
+  std::cout << "itk-head seed 3 CT: bone > 600 HU " << ct.bone << ", air " << ct.air << ", highest " << ct.highest
+            << "\n";
+  EXPECT_GT(ct.bone, 0.01);
+  EXPECT_GT(ct.air, 0.3);
+  EXPECT_GE(ct.highest, 1000.0f);
+  EXPECT_LE(ct.highest, 1600.0f);
 
   // Across the images through the truth (noise-free, coil profile kept), within 45 mm of the brain's centre (no
   // scalp there) and by the CT's values of this seed's tissues (grey and white +-1.5 HU): proton-density MR, the CSF

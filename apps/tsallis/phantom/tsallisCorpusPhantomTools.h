@@ -122,6 +122,11 @@ Triple(double a, double b, double c);
 
 itk::Matrix<double, 3, 3>
 Identity();
+
+/** A patient of the generator with its model's description and the three images' names (mr, ct, pet), before any
+ * pose or image. */
+CorpusPhantom
+StartCorpusPhantom(const std::string & generator, unsigned int seed, const std::string & extension, const Json & model);
 } // namespace corpus
 } // namespace tsallis
 

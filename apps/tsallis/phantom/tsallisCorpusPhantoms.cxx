@@ -543,6 +543,20 @@ Identity()
   return m;
 }
 
+CorpusPhantom
+StartCorpusPhantom(const std::string & generator, unsigned int seed, const std::string & extension, const Json & model)
+{
+  CorpusPhantom phantom;
+  phantom.generator = generator;
+  phantom.seed = seed;
+  phantom.extension = extension;
+  phantom.model = model;
+  phantom.mr.name = "mr";
+  phantom.ct.name = "ct";
+  phantom.pet.name = "pet";
+  return phantom;
+}
+
 } // namespace corpus
 
 namespace
@@ -845,28 +859,13 @@ ModernModel(const std::string & directory, PhantomRandom & random)
   return model;
 }
 
-/** A patient of the generator with its model's description and the three images' names, before any pose or image. */
-CorpusPhantom
-StartCorpusPhantom(const std::string & generator, unsigned int seed, const std::string & extension,
-                   const ModelImages & model)
-{
-  CorpusPhantom phantom;
-  phantom.generator = generator;
-  phantom.seed = seed;
-  phantom.extension = extension;
-  phantom.model = model.description;
-  phantom.mr.name = "mr";
-  phantom.ct.name = "ct";
-  phantom.pet.name = "pet";
-  return phantom;
-}
 
 CorpusPhantom
 SynthesiseFuzzy(const std::string & directory, unsigned int seed, bool addNoise)
 {
   PhantomRandom     random(seed * 2654435761U + 101U);
   const ModelImages model = FuzzyModel(directory, random);
-  CorpusPhantom     phantom = StartCorpusPhantom("fuzzy", seed, ".mha", model);
+  CorpusPhantom     phantom = StartCorpusPhantom("fuzzy", seed, ".mha", model.description);
   phantom.mr.geometry = RireGeometry("mr");
   phantom.ct.geometry = RireGeometry("ct");
   phantom.pet.geometry = RireGeometry("pet");
@@ -907,7 +906,7 @@ SynthesiseModern(const std::string & directory, unsigned int seed, bool addNoise
 {
   PhantomRandom     random(seed * 40503U + 7U);
   const ModelImages model = ModernModel(directory, random);
-  CorpusPhantom     phantom = StartCorpusPhantom("modern", seed, ".nrrd", model);
+  CorpusPhantom     phantom = StartCorpusPhantom("modern", seed, ".nrrd", model.description);
   phantom.mr.geometry = CentredGeometry({ { 256, 256, 36 } }, { 0.9375, 0.9375, 3.0 }, Identity());
   itk::Matrix<double, 3, 3> tilt; // a 12 degree gantry tilt: rotation about x
   tilt.SetIdentity();

@@ -711,15 +711,8 @@ SynthesiseIniaPhantom(const std::string & directory, unsigned int seed, bool add
 {
   PhantomRandom   random(seed * 2246822519U + 3266489917U);
   const IniaModel model = BuildIniaModel(directory, random);
-  CorpusPhantom   phantom;
-  phantom.generator = "inia";
-  phantom.seed = seed;
-  phantom.extension = ".nii.gz";
+  CorpusPhantom   phantom = StartCorpusPhantom("inia", seed, ".nii.gz", model.description);
   phantom.rireMr = "MR_T2";
-  phantom.model = model.description;
-  phantom.mr.name = "mr";
-  phantom.ct.name = "ct";
-  phantom.pet.name = "pet";
 
   // Grids: an oblique clinical T2 slab, a scanner-like head CT at a couch position, a brain PET.
   const double mrTilt = random.Uniform(5.0, 20.0);

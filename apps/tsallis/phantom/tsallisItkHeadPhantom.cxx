@@ -707,15 +707,8 @@ SynthesiseItkHeadPhantom(const std::string & directory, unsigned int seed, bool 
 {
   PhantomRandom      random(seed * 2654435761U + 40503U);
   const ItkHeadModel model = BuildItkHeadModel(directory, random);
-  CorpusPhantom      phantom;
-  phantom.generator = "itk-head";
-  phantom.seed = seed;
-  phantom.extension = ".mhd";
+  CorpusPhantom      phantom = StartCorpusPhantom("itk-head", seed, ".mhd", model.description);
   phantom.rireMr = "MR_PD";
-  phantom.model = model.description;
-  phantom.mr.name = "mr";
-  phantom.ct.name = "ct";
-  phantom.pet.name = "pet";
 
   // Grids: a sagittal 2D PD slab, a thin-pixel head CT covering part of the head, an older scanner's brain PET.
   phantom.mr.geometry = CentredGeometry({ { 256, 256, 34 } }, { 0.94, 0.94, 4.0 }, SagittalDirection());
