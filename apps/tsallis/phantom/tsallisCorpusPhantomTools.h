@@ -12,6 +12,8 @@
 #include "tsallisCorpusPhantoms.h"
 #include "tsallisPhantomRandom.h"
 
+#include "itkAffineTransform.h"
+
 #include <array>
 #include <string>
 #include <vector>
@@ -122,6 +124,10 @@ Triple(double a, double b, double c);
 
 itk::Matrix<double, 3, 3>
 Identity();
+
+/** The map from a model scaled by scale about the source point q0 back to the source: q = S^-1 p + q0. */
+itk::AffineTransform<double, 3>::Pointer
+ScalingToSource(const std::array<double, 3> & scale, const itk::Point<double, 3> & q0);
 
 /** A patient of the generator with its model's description and the three images' names (mr, ct, pet), before any
  * pose or image. */

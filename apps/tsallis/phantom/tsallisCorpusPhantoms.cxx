@@ -543,6 +543,23 @@ Identity()
   return m;
 }
 
+itk::AffineTransform<double, 3>::Pointer
+ScalingToSource(const std::array<double, 3> & scale, const itk::Point<double, 3> & q0)
+{
+  auto                                              transform = itk::AffineTransform<double, 3>::New();
+  itk::AffineTransform<double, 3>::MatrixType       m;
+  itk::AffineTransform<double, 3>::OutputVectorType offset;
+  m.Fill(0.0);
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    m(d, d) = 1.0 / scale[d];
+    offset[d] = q0[d];
+  }
+  transform->SetMatrix(m);
+  transform->SetOffset(offset);
+  return transform;
+}
+
 CorpusPhantom
 StartCorpusPhantom(const std::string & generator, unsigned int seed, const std::string & extension, const Json & model)
 {

@@ -275,19 +275,7 @@ BuildIniaModel(const std::string & directory, PhantomRandom & random)
   model->Allocate();
 
   // Model point p shows the template point q = S^-1 p + q0.
-  auto toTemplate = itk::AffineTransform<double, 3>::New();
-  {
-    itk::AffineTransform<double, 3>::MatrixType m;
-    m.Fill(0.0);
-    itk::AffineTransform<double, 3>::OutputVectorType offset;
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      m(d, d) = 1.0 / scale[d];
-      offset[d] = q0[d];
-    }
-    toTemplate->SetMatrix(m);
-    toTemplate->SetOffset(offset);
-  }
+  const auto toTemplate = ScalingToSource(scale, q0);
   const auto resample = [&](const PhantomImageType * input, bool nearest) {
     auto filter = itk::ResampleImageFilter<PhantomImageType, PhantomImageType, double>::New();
     filter->SetInput(input);

@@ -373,19 +373,7 @@ BuildItkHeadModel(const std::string & directory, PhantomRandom & random)
   model->SetRegions(size);
   model->SetOrigin(origin);
   model->Allocate();
-  auto toSource = itk::AffineTransform<double, 3>::New();
-  {
-    itk::AffineTransform<double, 3>::MatrixType m;
-    m.Fill(0.0);
-    itk::AffineTransform<double, 3>::OutputVectorType offset;
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      m(d, d) = 1.0 / scale[d];
-      offset[d] = q0[d];
-    }
-    toSource->SetMatrix(m);
-    toSource->SetOffset(offset);
-  }
+  const auto    toSource = ScalingToSource(scale, q0);
   const auto    t1Model = ResampleThrough(t1, toSource, model, true);
   const auto    brainModel = ResampleThrough(sourceBrain, toSource, model, false);
   const auto    n = VoxelCount(model);
