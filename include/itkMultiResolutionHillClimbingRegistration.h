@@ -202,14 +202,13 @@ public:
   /** The named schedules:
    * - "paper" (the default): 6, 3, 1.5 mm, final step 1.5/256 mm, 1.5 mm voxels, no border exclusion, no
    *   refinement; the paper's, whose capture range the validation study measures;
-   * - "fast": in 3D 4, 3 mm, final step 3/32 mm, 3 mm voxels (about a tenth of the paper's samples at its last
-   *   level, and three fewer halvings of the last step); in 2D 4, 1.5 mm, final step 1.5/32 mm, 1.5 mm pixels,
-   *   because a 2 mm grid leaves a 256 x 256 mm slice 16384 samples for the 4096 cells of a 64 x 64 joint
-   *   histogram. Both
-   *   take voxel sizes into the effective resolution in quadrature (QuadratureResolution), do not blur the sharper
-   *   image when resolutions are given (BlurToMatch off), leave out no border (MatchedBorderExclusion 0), and end
-   *   with a parabolic refinement over a quarter of the finest resolution (FinalRefinementDivisor 4), after a
-   *   Parzen-window stage from finest/16 mm (FinestLevelParzenWindow);
+   * - "fast": in 3D 4, 3 mm, final step 3/32 mm, 3 mm voxels (a quarter to an eighth of the paper's samples at
+   *   its last level, and three fewer halvings of the last step); in 2D 4, 1.5 mm, final step 1.5/32 mm, 1.5 mm
+   *   pixels, because a 2 mm grid leaves a 256 x 256 mm slice 16384 samples for the 4096 cells of a 64 x 64 joint
+   *   histogram. Both take voxel sizes into the effective resolution in quadrature (QuadratureResolution), do not
+   *   blur the sharper image when resolutions are given (BlurToMatch off), leave out no border
+   *   (MatchedBorderExclusion 0), and end with a parabolic refinement over a quarter of the finest resolution
+   *   (FinalRefinementDivisor 4), after a Parzen-window stage from finest/16 mm (FinestLevelParzenWindow);
    * - "accurate": the paper's levels and steps (6, 3, 1.5 mm, final step 1.5/256 mm), no matching blur and no border
    *   exclusion, a Parzen-window stage from 1.5/16 mm (FinestLevelParzenWindow) and the parabolic refinement over
    *   1.5/4 mm.
