@@ -17,6 +17,7 @@
  *=========================================================================*/
 #include "itkTsallisNearestBinKernel.h"
 
+#include <algorithm>
 #include <cstring>
 
 #if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
@@ -105,12 +106,34 @@ public:
     return v[0];
   }
 
+  /** The values of the samples x .. x + n - 1 (n a multiple of four) into m. */
+  __attribute__((target("avx2"))) void
+  Fill(IndexValueType x, IndexValueType n, double * m) const
+  {
+    for (IndexValueType i = 0; i < n; i += 4)
+    {
+      _mm256_store_pd(m + i, (*this)(x + i));
+    }
+  }
+
 private:
   __m256d       m_RowStart[D];
   __m256d       m_Step[D];
   __m128i       m_Stride[D];
   const float * m_Corner[C];
 };
+
+/** The kernels interpolate a chunk of samples first and bin it after. The work of one sample is a long chain of
+ * dependent operations; two short loops, each of independent iterations, keep more samples in flight than one long
+ * loop does (the same operations, so the same values). */
+constexpr IndexValueType ChunkSamples = 128;
+
+/** The samples of the next chunk from x: a multiple of four, at most ChunkSamples, 0 when fewer than four are left. */
+inline IndexValueType
+ChunkLength(IndexValueType x, IndexValueType end)
+{
+  return std::min(ChunkSamples, (end - x) & ~IndexValueType{ 3 });
+}
 
 /** The fixed bins of samples x .. x + 3, as 32-bit integers. */
 __attribute__((target("avx2"))) inline __m128i
@@ -134,17 +157,22 @@ CountInterior(const NearestBinInteriorRow & r, IndexValueType begin, IndexValueT
   const __m128i            lastBin = _mm_set1_epi32(r.lastBin);
   const __m128i            bins = _mm_set1_epi32(r.bins);
   alignas(16) std::int32_t cell[4];
+  alignas(32) double       m[ChunkSamples];
 
   IndexValueType x = begin;
-  for (; x + 4 <= end; x += 4)
+  for (IndexValueType n = ChunkLength(x, end); n > 0; x += n, n = ChunkLength(x, end))
   {
-    __m128i b = _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_sub_pd(values(x), minimum), scale));
-    b = _mm_min_epi32(_mm_max_epi32(b, zero), lastBin);
-    _mm_store_si128(reinterpret_cast<__m128i *>(cell), _mm_add_epi32(_mm_mullo_epi32(FixedBins(r, x), bins), b));
-    ++r.counts[cell[0]];
-    ++r.counts[cell[1]];
-    ++r.counts[cell[2]];
-    ++r.counts[cell[3]];
+    values.Fill(x, n, m);
+    for (IndexValueType i = 0; i < n; i += 4)
+    {
+      __m128i b = _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_sub_pd(_mm256_load_pd(m + i), minimum), scale));
+      b = _mm_min_epi32(_mm_max_epi32(b, zero), lastBin);
+      _mm_store_si128(reinterpret_cast<__m128i *>(cell), _mm_add_epi32(_mm_mullo_epi32(FixedBins(r, x + i), bins), b));
+      ++r.counts[cell[0]];
+      ++r.counts[cell[1]];
+      ++r.counts[cell[2]];
+      ++r.counts[cell[3]];
+    }
   }
   return x;
 }
@@ -157,6 +185,23 @@ FixedPointWeight(__m256d w, __m256d unit)
   const __m256d two52 = _mm256_set1_pd(4503599627370496.0);
   const __m256d truncated = _mm256_round_pd(_mm256_mul_pd(w, unit), _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);
   return _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(truncated, two52)), _mm256_castpd_si256(two52));
+}
+
+/** h[k] += q_k for k = 0 .. 3, as four 64-bit additions. Neighbouring samples mostly fall in the same or the next
+ * bins, so a window often overlaps the previous sample's shifted by a bin. Compilers merge the four additions into
+ * one 256-bit load and store, and a load that overlaps an earlier store only in part cannot take its value from the
+ * store buffer: it waits until the store is written. 64-bit loads of 64-bit stores are forwarded. The empty asm
+ * statements keep the additions apart. */
+inline void
+AddWindow(std::uint64_t * h, std::uint64_t q0, std::uint64_t q1, std::uint64_t q2, std::uint64_t q3)
+{
+  h[0] += q0;
+  asm volatile("" ::: "memory");
+  h[1] += q1;
+  asm volatile("" ::: "memory");
+  h[2] += q2;
+  asm volatile("" ::: "memory");
+  h[3] += q3;
 }
 
 template <unsigned int D>
@@ -183,39 +228,40 @@ AddParzenInterior(const NearestBinInteriorRow & r, IndexValueType begin, IndexVa
   alignas(32) std::uint64_t q[4][4]; // q[k][lane]
   alignas(16) std::int32_t  cell[4];
 
-  IndexValueType x = begin;
-  for (; x + 4 <= end; x += 4)
+  alignas(32) double m[ChunkSamples];
+  IndexValueType     x = begin;
+  for (IndexValueType n = ChunkLength(x, end); n > 0; x += n, n = ChunkLength(x, end))
   {
-    // BinMapping::ParzenBin: c clamped, floor(c) by truncation of c + 1, t = c - floor(c), first = floor(c) + 1.
-    __m256d c = _mm256_sub_pd(_mm256_mul_pd(_mm256_sub_pd(values(x), minimum), scale), half);
-    c = _mm256_min_pd(_mm256_max_pd(c, lowest), highest);
-    const __m128i fl = _mm_sub_epi32(_mm256_cvttpd_epi32(_mm256_add_pd(c, one)), oneInteger);
-    const __m256d t = _mm256_sub_pd(c, _mm256_cvtepi32_pd(fl));
-    // CubicBSplineWeights (w[2] is not needed: its fixed-point weight is the remainder).
-    const __m256d s = _mm256_sub_pd(one, t);
-    const __m256d t2 = _mm256_mul_pd(t, t);
-    const __m256d s2 = _mm256_mul_pd(s, s);
-    const __m256d w0 = _mm256_div_pd(_mm256_mul_pd(s2, s), sixth);
-    const __m256d w1 = _mm256_add_pd(_mm256_sub_pd(twoThirds, t2), _mm256_mul_pd(_mm256_mul_pd(half, t2), t));
-    const __m256d w3 = _mm256_div_pd(_mm256_mul_pd(t2, t), sixth);
-    const __m256i q0 = FixedPointWeight(w0, unit);
-    const __m256i q1 = FixedPointWeight(w1, unit);
-    const __m256i q3 = FixedPointWeight(w3, unit);
-    const __m256i q2 = _mm256_sub_epi64(_mm256_sub_epi64(_mm256_sub_epi64(unitInteger, q0), q1), q3);
-    _mm256_store_si256(reinterpret_cast<__m256i *>(q[0]), q0);
-    _mm256_store_si256(reinterpret_cast<__m256i *>(q[1]), q1);
-    _mm256_store_si256(reinterpret_cast<__m256i *>(q[2]), q2);
-    _mm256_store_si256(reinterpret_cast<__m256i *>(q[3]), q3);
-    const __m128i first = _mm_add_epi32(fl, oneInteger);
-    _mm_store_si128(reinterpret_cast<__m128i *>(cell),
-                    _mm_add_epi32(_mm_mullo_epi32(FixedBins(r, x), movingBins), first));
-    for (int lane = 0; lane < 4; ++lane)
+    values.Fill(x, n, m);
+    for (IndexValueType i = 0; i < n; i += 4)
     {
-      std::uint64_t * h = r.parzenCounts + cell[lane];
-      h[0] += q[0][lane];
-      h[1] += q[1][lane];
-      h[2] += q[2][lane];
-      h[3] += q[3][lane];
+      // BinMapping::ParzenBin: c clamped, floor(c) by truncation of c + 1, t = c - floor(c), first = floor(c) + 1.
+      __m256d c = _mm256_sub_pd(_mm256_mul_pd(_mm256_sub_pd(_mm256_load_pd(m + i), minimum), scale), half);
+      c = _mm256_min_pd(_mm256_max_pd(c, lowest), highest);
+      const __m128i fl = _mm_sub_epi32(_mm256_cvttpd_epi32(_mm256_add_pd(c, one)), oneInteger);
+      const __m256d t = _mm256_sub_pd(c, _mm256_cvtepi32_pd(fl));
+      // CubicBSplineWeights (w[2] is not needed: its fixed-point weight is the remainder).
+      const __m256d s = _mm256_sub_pd(one, t);
+      const __m256d t2 = _mm256_mul_pd(t, t);
+      const __m256d s2 = _mm256_mul_pd(s, s);
+      const __m256d w0 = _mm256_div_pd(_mm256_mul_pd(s2, s), sixth);
+      const __m256d w1 = _mm256_add_pd(_mm256_sub_pd(twoThirds, t2), _mm256_mul_pd(_mm256_mul_pd(half, t2), t));
+      const __m256d w3 = _mm256_div_pd(_mm256_mul_pd(t2, t), sixth);
+      const __m256i q0 = FixedPointWeight(w0, unit);
+      const __m256i q1 = FixedPointWeight(w1, unit);
+      const __m256i q3 = FixedPointWeight(w3, unit);
+      const __m256i q2 = _mm256_sub_epi64(_mm256_sub_epi64(_mm256_sub_epi64(unitInteger, q0), q1), q3);
+      _mm256_store_si256(reinterpret_cast<__m256i *>(q[0]), q0);
+      _mm256_store_si256(reinterpret_cast<__m256i *>(q[1]), q1);
+      _mm256_store_si256(reinterpret_cast<__m256i *>(q[2]), q2);
+      _mm256_store_si256(reinterpret_cast<__m256i *>(q[3]), q3);
+      const __m128i first = _mm_add_epi32(fl, oneInteger);
+      _mm_store_si128(reinterpret_cast<__m128i *>(cell),
+                      _mm_add_epi32(_mm_mullo_epi32(FixedBins(r, x + i), movingBins), first));
+      for (int lane = 0; lane < 4; ++lane)
+      {
+        AddWindow(r.parzenCounts + cell[lane], q[0][lane], q[1][lane], q[2][lane], q[3][lane]);
+      }
     }
   }
   return x;

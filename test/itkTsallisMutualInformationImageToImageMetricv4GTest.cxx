@@ -673,8 +673,30 @@ TEST(TsallisMetric, VectorAndScalarKernelsCountTheSameHistogram)
     }
   }
 
+  // The kernels work in chunks of 128 samples: rows of 129 to 260 samples, in 3D, end chunks of every length
+  // modulo 4 (the rotation shortens the interior of some rows).
+  for (unsigned int width : { 257u, 258u, 259u, 260u })
+  {
+    Image3D::SizeType size3 = { { width, 6, 5 } };
+    auto              fixed3 = RandomImage<Image3D>(size3, 41, 0.9);
+    auto              moving3 = RandomImage<Image3D>(size3, 42, 0.8);
+    auto              rotated = MakeEuler(fixed3, 0.002, -0.003, 0.004, 1.25, 0.5, -0.25);
+    for (const Estimation estimation : estimations)
+    {
+      auto vector = MakeMetric<NMIMetric3D>(fixed3, moving3, rotated, 1.0, 24);
+      auto scalar = MakeMetric<NMIMetric3D>(fixed3, moving3, rotated, 1.0, 24);
+      vector->SetHistogramEstimation(estimation);
+      scalar->SetHistogramEstimation(estimation);
+      scalar->UseSIMDOff();
+      EXPECT_EQ(vector->GetValue(), scalar->GetValue()) << "width " << width;
+      EXPECT_TRUE(vector->GetUsedSIMD());
+      EXPECT_EQ(vector->GetJointHistogram(), scalar->GetJointHistogram()) << "width " << width;
+      EXPECT_GT(vector->GetNumberOfValidPoints(), width * 12) << "width " << width;
+    }
+  }
+
   using Metric2D = itk::TsallisMutualInformationImageToImageMetricv4<Image2D>;
-  for (unsigned int width : { 41u, 42u, 43u, 44u })
+  for (unsigned int width : { 41u, 42u, 43u, 44u, 129u, 130u, 131u, 132u })
   {
     Image2D::SizeType size2 = { { width, 35 } };
     auto              fixed2 = RandomImage<Image2D>(size2, 31, 0.9);
