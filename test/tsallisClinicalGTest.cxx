@@ -571,6 +571,70 @@ TEST(TsallisClinical, RecoversAKnownTransformAndReportsCornerErrors)
   EXPECT_EQ(track.back().level, 1u);
   EXPECT_NEAR(track.back().value, result.levels.back().value, 1e-9);
   EXPECT_LT(track.back().value, track.front().value);
+  // The study's tracking file reads back as the same points, value for value (the shortest round-trip text).
+  const auto readBack = tsallis::ReadTrackingCsv((dir / "out" / "tracking" / "p1_ct_mr_nmi.csv").string(),
+                                                 settings.registration.levels.size());
+  ASSERT_EQ(readBack.size(), track.size());
+  for (std::size_t i = 0; i < track.size(); ++i)
+  {
+    EXPECT_EQ(readBack[i].level, track[i].level) << i;
+    EXPECT_EQ(readBack[i].iteration, track[i].iteration) << i;
+    EXPECT_EQ(readBack[i].value, track[i].value) << i;
+  }
+  fs::remove_all(dir);
+}
+
+// A tracking file read back for the chart (an edited or damaged one) is refused with its line, never used: a level
+// of -1 read with std::stoul indexed the chart's level table at 2^32 - 1.
+TEST(TsallisClinical, TrackingFilesAreReadBackOrRefusedWithTheLine)
+{
+  const fs::path    dir = FreshDirectory("tracking_read");
+  const std::string path = (dir / "t.csv").string();
+  const std::string header = "level,iteration,value,similarity\n";
+  EXPECT_TRUE(tsallis::ReadTrackingCsv(path, 3).empty()); // no file: no track
+
+  tsallis::WriteTextFile(path, header + "0,1,-1.25,1.25\n\n2,17,null,null\n");
+  const auto points = tsallis::ReadTrackingCsv(path, 3);
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_EQ(points[0].level, 0u);
+  EXPECT_EQ(points[0].iteration, 1u);
+  EXPECT_EQ(points[0].value, -1.25);
+  EXPECT_EQ(points[1].level, 2u);
+  EXPECT_EQ(points[1].iteration, 17u);
+  EXPECT_TRUE(std::isnan(points[1].value));
+
+  const std::pair<std::string, std::string> bad[] = {
+    { header + "-1,1,0.5,-0.5\n", "the level '-1' is not a whole number from 0 to 3 - 1" },
+    { header + "3,1,0.5,-0.5\n", "the level '3' is not a whole number from 0 to 3 - 1" },
+    { header + "4294967295,1,0.5,-0.5\n", "the level '4294967295'" },
+    { header + "x,1,0.5,-0.5\n", "the level 'x'" },
+    { header + "0,0,0.5,-0.5\n", "the iteration '0' is not a whole number from 1 to 2^53" },
+    { header + "0,2.5,0.5,-0.5\n", "the iteration '2.5'" },
+    { header + "0,-4,0.5,-0.5\n", "the iteration '-4'" },
+    { header + "0,1,abc,-0.5\n", "the value 'abc' is not a number" },
+    { header + "0,1,inf,-0.5\n", "the value 'inf' is not a number" },
+    { header + "0,1\n", "2 fields, not the 4" },
+    { "level,iteration,value\n0,1,0.5\n", "not a tracking file" },
+  };
+  for (const auto & [text, message] : bad)
+  {
+    tsallis::WriteTextFile(path, text);
+    try
+    {
+      tsallis::ReadTrackingCsv(path, 3);
+      ADD_FAILURE() << "read: " << text;
+    }
+    catch (const tsallis::InputError & e)
+    {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(message), std::string::npos) << what;
+      EXPECT_EQ(what.rfind(path, 0), 0u) << what; // the message starts with the file
+      if (text.rfind(header, 0) == 0)
+      {
+        EXPECT_NE(what.find(" line 2: "), std::string::npos) << what;
+      }
+    }
+  }
   fs::remove_all(dir);
 }
 

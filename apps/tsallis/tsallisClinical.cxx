@@ -882,8 +882,10 @@ Key(const std::string & patient, const std::string & pair, const std::string & m
   return patient + "\n" + pair + "\n" + measure;
 }
 
+} // namespace
+
 std::vector<TrackPoint>
-ReadTrack(const std::string & path)
+ReadTrackingCsv(const std::string & path, std::size_t numberOfLevels)
 {
   std::vector<TrackPoint> points;
   if (!fs::is_regular_file(path))
@@ -892,22 +894,51 @@ ReadTrack(const std::string & path)
   }
   std::istringstream in(ReadTextFile(path));
   std::string        line;
-  std::getline(in, line); // header
-  while (std::getline(in, line))
+  std::getline(in, line);
+  if (Trim(line) != "level,iteration,value,similarity")
   {
-    const auto f = SplitCsvLine(line);
-    if (f.size() >= 3)
+    throw InputError(path + ": not a tracking file of the clinical study (its first line is not "
+                            "'level,iteration,value,similarity')");
+  }
+  for (std::size_t number = 2; std::getline(in, line); ++number)
+  {
+    if (Trim(line).empty())
     {
-      TrackPoint p;
-      p.level = static_cast<unsigned int>(std::stoul(f[0]));
-      p.iteration = static_cast<std::size_t>(std::stoul(f[1]));
-      p.value = std::stod(f[2]);
-      points.push_back(p);
+      continue;
     }
+    const auto f = SplitCsvLine(line);
+    const auto where = path + " line " + std::to_string(number);
+    double     level = 0.0;
+    double     iteration = 0.0;
+    TrackPoint p;
+    if (f.size() != 4)
+    {
+      throw InputError(where + ": " + std::to_string(f.size()) +
+                       " fields, not the 4 of level,iteration,value,similarity");
+    }
+    if (numberOfLevels == 0 || !ParseWholeNumber(f[0], static_cast<double>(numberOfLevels - 1), level))
+    {
+      throw InputError(where + ": the level '" + f[0] + "' is not a whole number from 0 to " +
+                       std::to_string(numberOfLevels) + " - 1 (the study's pyramid levels)");
+    }
+    if (!ParseWholeNumber(f[1], 9007199254740992.0, iteration) || iteration < 1.0)
+    {
+      throw InputError(where + ": the iteration '" + f[1] + "' is not a whole number from 1 to 2^53");
+    }
+    if (Trim(f[2]) == "null")
+    {
+      p.value = std::numeric_limits<double>::quiet_NaN(); // as Json::FormatNumber writes a value that is not finite
+    }
+    else if (!ParseNumber(f[2], p.value))
+    {
+      throw InputError(where + ": the value '" + f[2] + "' is not a number");
+    }
+    p.level = static_cast<unsigned int>(level);
+    p.iteration = static_cast<std::size_t>(iteration);
+    points.push_back(p);
   }
   return points;
 }
-} // namespace
 
 namespace
 {
@@ -1168,7 +1199,8 @@ DrawPairFigures(const ClinicalPair & pair, const ClinicalSettings & settings, co
     {
       MeasureTrack t;
       t.measure = measure;
-      for (const auto & p : ReadTrack((out / "tracking" / (base + "_" + SafeName(measure) + ".csv")).string()))
+      for (const auto & p : ReadTrackingCsv((out / "tracking" / (base + "_" + SafeName(measure) + ".csv")).string(),
+                                            settings.registration.levels.size()))
       {
         t.levels.push_back(p.level);
         t.iterations.push_back(p.iteration);

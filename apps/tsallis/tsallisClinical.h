@@ -101,6 +101,15 @@ struct TrackPoint
   double       value{ 0.0 };   ///< metric value (minus the similarity)
 };
 
+/** The tracking of one registration as RunClinicalStudy writes it (tracking/PATIENT_MODALITY_MEASURE.csv, header
+ * level,iteration,value,similarity; a value that is not finite written as null), read back for the tracking chart.
+ * Empty when the file is not there; blank lines are skipped. Throws InputError, naming the file and the line, for
+ * any other header, a row without 4 fields, a level that is not a whole number below numberOfLevels, an iteration
+ * that is not a whole number from 1 to 2^53, or a value that is neither a finite number nor null: an edited or
+ * damaged file (a level of -1 used to index the chart's level table). */
+std::vector<TrackPoint>
+ReadTrackingCsv(const std::string & path, std::size_t numberOfLevels);
+
 /** RegisterImages<3> with the same pipeline (MultiResolutionHillClimbingRegistration, TsallisMetricFactory, the
  * options' schedule) plus an observer of the optimiser's IterationEvent that appends one TrackPoint per iteration
  * to *track (when not null). RegisterImages itself only reports levels. */

@@ -255,7 +255,7 @@ FuzzStudyRecords(const std::uint8_t * data, std::size_t size)
   {
     return {};
   }
-  const unsigned int reader = data[0] % 6;
+  const unsigned int reader = data[0] % 7;
   const std::string  text = Text(data + 1, size - 1);
   const fs::path     dir = Subdirectory("study", true);
   return WithErrorPolicy([&] {
@@ -302,6 +302,20 @@ FuzzStudyRecords(const std::uint8_t * data, std::size_t size)
         WriteTextFile((dir / "capture.csv").string(), csv);
         WriteTextFile((dir / "capture_options.json").string(), json);
         MakeCaptureRangeFigures(dir.string(), "ct", 5.0);
+        break;
+      }
+      case 6: {
+        // As the clinical study draws a pair's tracking chart.
+        WriteBytes(dir / "tracking.csv", data + 1, size - 1);
+        MeasureTrack track;
+        track.measure = "nmi";
+        for (const auto & p : ReadTrackingCsv((dir / "tracking.csv").string(), 3))
+        {
+          track.levels.push_back(p.level);
+          track.iterations.push_back(p.iteration);
+          track.values.push_back(p.value);
+        }
+        MakeTrackingChart("tracking", { track }, { 6.0, 3.0, 1.5 });
         break;
       }
     }

@@ -51,7 +51,8 @@ FuzzTransform(const std::uint8_t * data, std::size_t size);
 /** The first byte picks a study reader, the rest is its text: 0 a clinical manifest (ParseClinicalManifest), 1
  * clinical.csv (ParseClinicalCsv), 2 a capture-range CSV in a directory (ReadCaptureRangeRows), 3 the StudyRunner's
  * resumed CSV (LoadCsv, as clinical resumes it), 4 a study's settings record (CheckStudyRecord), 5 the capture-range
- * figures' CSV and capture_options.json, separated by a NUL byte (MakeCaptureRangeFigures). */
+ * figures' CSV and capture_options.json, separated by a NUL byte (MakeCaptureRangeFigures), 6 a clinical tracking
+ * file of a three-level study read back for its chart (ReadTrackingCsv, MakeTrackingChart). */
 FuzzResult
 FuzzStudyRecords(const std::uint8_t * data, std::size_t size);
 

@@ -217,6 +217,9 @@ main(int argc, char * argv[])
     WriteSeed(out / "study", std::string(1, '\3') + clinicalCsv);
     WriteSeed(out / "study", std::string(1, '\4') + record);
     WriteSeed(out / "study", std::string(1, '\5') + captureCsv + std::string(1, '\0') + record);
+    WriteSeed(out / "study",
+              std::string(1, '\6') + "level,iteration,value,similarity\n0,1,-1.2,1.2\n0,2,-1.25,1.25\n"
+                                     "1,1,-1.3,1.3\n2,1,null,null\n");
 
     WriteSeed(out / "arguments",
               Arguments({ "--fixed",
