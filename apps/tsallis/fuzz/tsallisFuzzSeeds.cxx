@@ -270,14 +270,14 @@ main(int argc, char * argv[])
                           "--fov",
                           "auto" }));
   }
+  catch (const itk::ExceptionObject & e) // before std::exception, its base
+  {
+    std::cerr << "tsallis-fuzz-seeds: " << e.GetDescription() << "\n";
+    return 1;
+  }
   catch (const std::exception & e)
   {
     std::cerr << "tsallis-fuzz-seeds: " << e.what() << "\n";
-    return 1;
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    std::cerr << "tsallis-fuzz-seeds: " << e.GetDescription() << "\n";
     return 1;
   }
   return 0;
