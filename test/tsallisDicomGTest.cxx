@@ -99,12 +99,58 @@ TEST(TsallisToolDicom, ReadsASeriesDirectoryWithItsGeometry)
   {
     ASSERT_EQ(image->GetPixel(it.GetIndex()), static_cast<float>(it.Get())) << it.GetIndex();
   }
+  EXPECT_TRUE(info.notDicomFiles.empty());
+
+  // Files that are not DICOM (a README, an index page, a macOS ._ file named like a slice) are left out of the
+  // series and named; the series reads as without them, and the temporary directory GDCM scanned is removed.
+  const auto temporaries = [] {
+    std::size_t count = 0;
+    for (const auto & entry : std::filesystem::directory_iterator(std::filesystem::temp_directory_path()))
+    {
+      count += entry.path().filename().string().rfind("tsallis-dicom-", 0) == 0 ? 1 : 0;
+    }
+    return count;
+  };
+  const std::size_t temporariesBefore = temporaries();
+  const auto        write = [](const std::filesystem::path & path, const std::string & bytes) {
+    std::ofstream(path, std::ios::binary) << bytes;
+  };
+  write(directory / "README.txt", "exported series\n");
+  write(directory / "index.html", "<html><body>6 slices</body></html>\n");
+  write(directory / "._slice0.dcm", std::string("\0\5\x16\7\0\2\0\0", 8) + "Mac OS X        ");
+  const auto mixed = tsallis::ReadImageInformation(directory.string());
+  EXPECT_TRUE(mixed.isDicomSeries);
+  EXPECT_EQ(mixed.dicomFiles, info.dicomFiles); // the same slices, in the same order, by their own names
+  EXPECT_EQ(mixed.notDicomFiles,
+            (std::vector<std::string>{ (directory / "._slice0.dcm").string(),
+                                       (directory / "README.txt").string(),
+                                       (directory / "index.html").string() }));
+  const auto mixedImage = tsallis::ReadImage<3>(directory.string());
+  ASSERT_EQ(mixedImage->GetLargestPossibleRegion().GetSize(), size);
+  EXPECT_EQ(mixedImage->GetSpacing(), image->GetSpacing());
+  EXPECT_EQ(mixedImage->GetOrigin(), image->GetOrigin());
+  EXPECT_EQ(mixedImage->GetDirection(), image->GetDirection());
+  for (it.GoToBegin(); !it.IsAtEnd(); ++it)
+  {
+    ASSERT_EQ(mixedImage->GetPixel(it.GetIndex()), image->GetPixel(it.GetIndex())) << it.GetIndex();
+  }
+  EXPECT_EQ(temporaries(), temporariesBefore);
   std::filesystem::remove_all(directory);
 
-  // A directory without DICOM files is a clear input error.
+  // A directory without DICOM files is a clear input error, also when it holds other files.
   const auto empty = std::filesystem::temp_directory_path() / ("tsallis_nodicom_" + std::to_string(::getpid()));
   std::filesystem::create_directories(empty);
   EXPECT_THROW(tsallis::ReadImage<3>(empty.string()), tsallis::InputError);
+  write(empty / "README.txt", "no images here\n");
+  try
+  {
+    tsallis::ReadImageInformation(empty.string());
+    ADD_FAILURE() << "a directory with a README only was read";
+  }
+  catch (const tsallis::InputError & e)
+  {
+    EXPECT_NE(std::string(e.what()).find("the directory holds no DICOM series"), std::string::npos) << e.what();
+  }
   std::filesystem::remove_all(empty);
 }
 

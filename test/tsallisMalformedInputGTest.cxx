@@ -265,6 +265,16 @@ Quoted(const std::string & text)
   return "'" + text + "'"; // the temporary paths hold no quote
 }
 
+/** dir/series: the series of WriteDicomSeries whose slice 3 has 11 rows, the others 10. */
+void
+WriteDicomSeriesWithATallerSlice(const fs::path & dir)
+{
+  WriteDicomSeries(dir / "series");
+  WriteDicomSeries(dir / "taller", 11);
+  fs::copy_file(dir / "taller" / "slice3.dcm", dir / "series" / "slice3.dcm", fs::copy_options::overwrite_existing);
+  fs::remove_all(dir / "taller");
+}
+
 struct MalformedCase
 {
   const char * name;
@@ -455,13 +465,31 @@ const MalformedCase cases[] = {
   { "DicomSeriesWithSlicesOfDifferentSizes", // GDCMSeriesFileNames splits the series; the tool read its first part
     [](const fs::path & dir) {
       WriteVolume(dir / "fixed.nii");
-      WriteDicomSeries(dir / "series");
-      WriteDicomSeries(dir / "taller", 11);
-      fs::copy_file(dir / "taller" / "slice3.dcm", dir / "series" / "slice3.dcm", fs::copy_options::overwrite_existing);
-      fs::remove_all(dir / "taller");
+      WriteDicomSeriesWithATallerSlice(dir);
       return std::make_pair(dir / "fixed.nii", dir / "series");
     },
     R"(its slices differ in size: '[^']*slice3.dcm' is 12x11 pixels, the other 5 \(like '[^']*slice0.dcm'\) 12x10)" },
+  // The same two beside a file that is not DICOM: GDCM scans a temporary directory of links, and the messages still
+  // name the slices in the series directory.
+  { "DicomSeriesWithAMissingSliceAndAReadme",
+    [](const fs::path & dir) {
+      WriteVolume(dir / "fixed.nii");
+      WriteDicomSeries(dir / "series");
+      fs::remove(dir / "series" / "slice3.dcm");
+      std::ofstream(dir / "series" / "README.txt") << "exported series\n";
+      return std::make_pair(dir / "fixed.nii", dir / "series");
+    },
+    R"(its 5 slices are not evenly spaced: '[^']*/series/slice2.dcm' and '[^']*/series/slice4.dcm' are 5 mm apart, )"
+    R"(the other neighbouring slices 2.5 mm \(a slice missing between them\?\))" },
+  { "DicomSeriesWithSlicesOfDifferentSizesAndAReadme",
+    [](const fs::path & dir) {
+      WriteVolume(dir / "fixed.nii");
+      WriteDicomSeriesWithATallerSlice(dir);
+      std::ofstream(dir / "series" / "README.txt") << "exported series\n";
+      return std::make_pair(dir / "fixed.nii", dir / "series");
+    },
+    R"(its slices differ in size: '[^']*/series/slice3.dcm' is 12x11 pixels, the other 5 \(like )"
+    R"('[^']*/series/slice0.dcm'\) 12x10)" },
 };
 
 class TsallisToolMalformedInput : public testing::TestWithParam<MalformedCase>
@@ -501,6 +529,30 @@ TEST_P(TsallisToolMalformedInput, RefusedWithOneLineAndNothingWritten)
 
 INSTANTIATE_TEST_SUITE_P(Cases, TsallisToolMalformedInput, testing::ValuesIn(cases),
                          [](const testing::TestParamInfo<MalformedCase> & caseInfo) { return caseInfo.param.name; });
+
+// A DICOM series directory that also holds other files is read without them, and register names them on stderr
+// as soon as it has read the inputs (these two volumes then do not overlap: the registration fails, not the reading).
+TEST(TsallisToolDicomDirectory, FilesThatAreNotDicomAreNamedOnStderr)
+{
+  const fs::path dir = CaseDirectory("DicomDirectoryWithOtherFiles");
+  WriteVolume(dir / "fixed.nii");
+  WriteDicomSeries(dir / "series");
+  std::ofstream(dir / "series" / "README.txt") << "exported series\n";
+  std::ofstream(dir / "series" / "index.html") << "<html></html>\n";
+  const fs::path    err = dir / "stderr.txt";
+  const std::string command = Quoted(TSALLIS_TOOL) + " register --fixed " + Quoted((dir / "fixed.nii").string()) +
+                              " --moving " + Quoted((dir / "series").string()) + " --output-transform " +
+                              Quoted((dir / "out.tfm").string()) + " > /dev/null 2> " + Quoted(err.string());
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status)) << command;
+  const std::string text = ReadBytes(err);
+  const std::string note = "tsallis register: the DICOM series directory '" + (dir / "series").string() +
+                           "' also holds 2 files that are not DICOM, left out of the series: '" +
+                           (dir / "series" / "README.txt").string() + "', ...\n";
+  EXPECT_EQ(text.substr(0, note.size()), note) << text;
+  EXPECT_EQ(text.find("cannot read image"), std::string::npos) << text;
+  fs::remove_all(dir);
+}
 
 // ---------------------------------------------------------------------------------------------------------
 // Bounded resources (issue 29): the three inputs that made 'tsallis register' hang, allocate more than 9 GB, or fail

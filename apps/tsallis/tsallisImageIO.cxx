@@ -51,11 +51,11 @@ namespace tsallis
 namespace
 {
 std::vector<std::string>
-DicomSeriesFiles(const std::string & directory)
+DicomSeriesFiles(const std::string & directory, const std::string & scanDirectory)
 {
   auto names = itk::GDCMSeriesFileNames::New();
   names->SetUseSeriesDetails(true);
-  names->SetDirectory(directory);
+  names->SetDirectory(scanDirectory);
   const auto & uids = names->GetSeriesUIDs();
   if (uids.empty())
   {
@@ -1040,39 +1040,141 @@ private:
   const bool         m_PreviousFlag;
 };
 
-/** GDCM reads every file of a series directory (gdcm::Directory, GDCMSeriesFileNames, gdcm::Scanner), whatever it
- * holds: each must be a DICOM file whose data elements CheckDicomStructure walks without finding a problem (an empty
- * file is left to GDCM). A slice whose pixel data end early gets the message CheckDicomSlices gives it. */
-void
-CheckDicomDirectoryFiles(const std::string & path)
+/** The DICOM files of a series directory, and what GDCM is to scan for the series. GDCM reads every file of the
+ * directory it is given (gdcm::Directory, GDCMSeriesFileNames, gdcm::Scanner), whatever it holds, so each file that
+ * looks like DICOM must be one whose data elements CheckDicomStructure walks without finding a problem (a slice
+ * whose pixel data end early gets the message CheckDicomSlices gives it), and the other files (a README, an
+ * index.html, macOS's ._ files) are kept from GDCM: when there are any, GDCM scans a temporary directory of symbolic
+ * links to the DICOM files, removed with this object. An empty file is left to GDCM, which skips it. */
+class DicomSeriesDirectory
 {
-  std::error_code ec;
-  for (const auto & entry : fs::directory_iterator(path, ec))
+public:
+  explicit DicomSeriesDirectory(const std::string & path)
+    : m_Path(path)
+    , m_ScanDirectory(path)
   {
-    const std::string file = entry.path().string();
-    if (!entry.is_regular_file(ec) || fs::file_size(entry.path(), ec) == 0)
+    std::error_code          ec;
+    std::vector<std::string> linked;
+    for (const auto & entry : fs::directory_iterator(path, ec))
     {
-      continue;
+      const std::string file = entry.path().string();
+      if (!entry.is_regular_file(ec) || fs::file_size(entry.path(), ec) == 0)
+      {
+        continue;
+      }
+      if (!LooksLikeDicom(file))
+      {
+        m_NotDicom.push_back(file);
+        continue;
+      }
+      try
+      {
+        CheckDicomStructure(file);
+      }
+      catch (const DicomStructureError & e)
+      {
+        throw InputError("cannot read image '" + path + "': its slice '" + file + "' is truncated or corrupt (" +
+                         (e.PixelDataTruncated() ? std::string("its pixel data stop before the end its header gives")
+                                                 : std::string(e.what())) +
+                         ")");
+      }
+      linked.push_back(file);
     }
-    if (!LooksLikeDicom(file))
+    std::sort(m_NotDicom.begin(), m_NotDicom.end());
+    if (linked.empty())
     {
-      throw InputError("cannot read image '" + path + "': its file '" + file +
-                       "' is not a DICOM file (neither 'DICM' at byte 128 nor a first data element of group 0002 or "
-                       "0008), and GDCM would parse it as one; a DICOM series directory may hold only DICOM files");
+      std::string detail;
+      if (m_NotDicom.size() == 1)
+      {
+        detail = " (its one file, '" + m_NotDicom.front() + "', is not a DICOM file)";
+      }
+      else if (m_NotDicom.size() > 1)
+      {
+        detail = " (none of its " + std::to_string(m_NotDicom.size()) + " files is a DICOM file)";
+      }
+      throw InputError("cannot read image '" + path + "': the directory holds no DICOM series" + detail);
     }
-    try
+    if (m_NotDicom.empty())
     {
-      CheckDicomStructure(file);
+      return; // only DICOM files: GDCM scans the directory itself
     }
-    catch (const DicomStructureError & e)
+    std::string temporary = (fs::temp_directory_path(ec) / "tsallis-dicom-XXXXXX").string();
+    if (ec || mkdtemp(temporary.data()) == nullptr)
     {
-      throw InputError("cannot read image '" + path + "': its slice '" + file + "' is truncated or corrupt (" +
-                       (e.PixelDataTruncated() ? std::string("its pixel data stop before the end its header gives")
-                                               : std::string(e.what())) +
-                       ")");
+      throw InputError("cannot read image '" + path + "': it holds files that are not DICOM files ('" +
+                       m_NotDicom.front() + "'), and no temporary directory could be made to leave them out");
+    }
+    m_ScanDirectory = temporary;
+    m_Temporary = true;
+    while (!m_Path.empty() && m_Path.back() == '/' && m_Path.size() > 1)
+    {
+      m_Path.pop_back();
+    }
+    for (const auto & file : linked)
+    {
+      fs::create_symlink(fs::absolute(file, ec), fs::path(m_ScanDirectory) / fs::path(file).filename(), ec);
+      if (ec)
+      {
+        std::error_code ignored;
+        fs::remove_all(m_ScanDirectory, ignored); // the destructor of an object not made does not run
+        throw InputError("cannot read image '" + path +
+                         "': it holds files that are not DICOM files, and the link to '" + file +
+                         "' in a temporary directory could not be made (" + ec.message() + ")");
+      }
     }
   }
-}
+
+  ~DicomSeriesDirectory()
+  {
+    if (m_Temporary)
+    {
+      std::error_code ec;
+      fs::remove_all(m_ScanDirectory, ec);
+    }
+  }
+
+  DicomSeriesDirectory(const DicomSeriesDirectory &) = delete;
+  DicomSeriesDirectory &
+  operator=(const DicomSeriesDirectory &) = delete;
+
+  /** The directory GDCM is to scan: the series directory itself, or the temporary one. */
+  const std::string &
+  ScanDirectory() const
+  {
+    return m_ScanDirectory;
+  }
+
+  /** A file name GDCM gave for the scanned directory, as the file of the series directory it is. */
+  std::string
+  Original(const std::string & scanned) const
+  {
+    return m_Temporary && scanned.compare(0, m_ScanDirectory.size(), m_ScanDirectory) == 0
+             ? m_Path + scanned.substr(m_ScanDirectory.size())
+             : scanned;
+  }
+
+  /** The name in the scanned directory of a file of the series directory. */
+  std::string
+  Scanned(const std::string & original) const
+  {
+    return m_Temporary && original.compare(0, m_Path.size(), m_Path) == 0
+             ? m_ScanDirectory + original.substr(m_Path.size())
+             : original;
+  }
+
+  /** The files left out of the series (not DICOM files), sorted. */
+  const std::vector<std::string> &
+  NotDicom() const
+  {
+    return m_NotDicom;
+  }
+
+private:
+  std::string              m_Path;
+  std::string              m_ScanDirectory;
+  bool                     m_Temporary{ false };
+  std::vector<std::string> m_NotDicom;
+};
 
 /** Names the slice of a series that GDCM cannot read, or whose pixel data stop early: each slice is read again with
  * GDCM's warnings on. Only called once reading the series failed or warned, so a good series is read once. */
@@ -1124,12 +1226,13 @@ Millimetres(double value)
  * differ in size into several, of which the tool would read the first. Only the slices' headers are read (up to the
  * pixel data). */
 void
-CheckDicomSeriesGeometry(const std::string & path, const std::vector<std::string> & files)
+CheckDicomSeriesGeometry(const std::string & path, const DicomSeriesDirectory & series,
+                         const std::vector<std::string> & files)
 {
   const gdcm::Tag seriesUid(0x0020, 0x000e), position(0x0020, 0x0032), orientation(0x0020, 0x0037),
     rows(0x0028, 0x0010), columns(0x0028, 0x0011);
   gdcm::Directory directory;
-  directory.Load(path, false);
+  directory.Load(series.ScanDirectory(), false);
   gdcm::Scanner scanner;
   for (const auto & tag : { seriesUid, position, orientation, rows, columns })
   {
@@ -1139,8 +1242,9 @@ CheckDicomSeriesGeometry(const std::string & path, const std::vector<std::string
   {
     return; // ITK's reader says what is wrong
   }
-  const auto value = [&scanner](const std::string & file, const gdcm::Tag & tag) {
-    const char * text = scanner.GetValue(file.c_str(), tag);
+  // Values are looked up by the scanned names; files holds the series directory's names, as the messages give them.
+  const auto value = [&](const std::string & file, const gdcm::Tag & tag) {
+    const char * text = scanner.GetValue(series.Scanned(file).c_str(), tag);
     return text == nullptr ? std::string() : std::string(text);
   };
   const auto sizeOf = [&](const std::string & file) { return value(file, columns) + "x" + value(file, rows); };
@@ -1150,9 +1254,10 @@ CheckDicomSeriesGeometry(const std::string & path, const std::vector<std::string
   const std::string size = sizeOf(files.front());
   std::size_t       sameSize = 0;
   std::string       other;
-  for (const auto & file : directory.GetFilenames())
+  for (const auto & scanned : directory.GetFilenames())
   {
-    if (!scanner.IsKey(file.c_str()) || value(file, seriesUid) != uid)
+    const std::string file = series.Original(scanned);
+    if (!scanner.IsKey(scanned.c_str()) || value(file, seriesUid) != uid)
     {
       continue;
     }
@@ -1246,9 +1351,13 @@ ReadImageInformation(const std::string & path)
     std::string               file = path;
     if (fs::is_directory(path, ec))
     {
-      CheckDicomDirectoryFiles(path);
-      info.dicomFiles = DicomSeriesFiles(path);
-      CheckDicomSeriesGeometry(path, info.dicomFiles);
+      const DicomSeriesDirectory series(path);
+      for (const auto & scanned : DicomSeriesFiles(path, series.ScanDirectory()))
+      {
+        info.dicomFiles.push_back(series.Original(scanned));
+      }
+      info.notDicomFiles = series.NotDicom();
+      CheckDicomSeriesGeometry(path, series, info.dicomFiles);
       info.isDicomSeries = true;
       numberOfSlices = info.dicomFiles.size();
       file = info.dicomFiles.front();

@@ -33,7 +33,8 @@ struct ImageInformation
   unsigned int                     numberOfComponents{ 1 };
   std::string                      componentType;
   std::size_t                      componentBytes{ 0 };
-  std::vector<std::string>         dicomFiles; ///< a DICOM series' slices, in the order they are stacked
+  std::vector<std::string>         dicomFiles;    ///< a DICOM series' slices, in the order they are stacked
+  std::vector<std::string>         notDicomFiles; ///< files of a DICOM series directory left out: not DICOM files
 };
 
 /** The largest field of view (number of voxels times spacing) along any axis of an image the tool reads: 5 m. A

@@ -417,8 +417,19 @@ tsallis::RunRegisterCommand(int argc, char * argv[])
                                      : DefaultMemoryLimit();
     const ImageInformation fixedInformation = ReadImageInformation(parser.GetString("fixed"));
     const ImageInformation movingInformation = ReadImageInformation(parser.GetString("moving"));
-    const unsigned int     dimension = GetCommonImageDimension(fixedInformation, movingInformation);
-    const bool             outputImage = parser.IsSet("output-image");
+    for (const ImageInformation * information : { &fixedInformation, &movingInformation })
+    {
+      const auto & left = information->notDicomFiles;
+      if (!left.empty() && !parser.GetFlag("quiet"))
+      {
+        std::cerr << commandName << ": the DICOM series directory '" << information->path << "' also holds "
+                  << left.size() << (left.size() == 1 ? " file" : " files") << " that "
+                  << (left.size() == 1 ? "is" : "are") << " not DICOM, left out of the series: '" << left.front() << "'"
+                  << (left.size() > 1 ? ", ..." : "") << "\n";
+      }
+    }
+    const unsigned int dimension = GetCommonImageDimension(fixedInformation, movingInformation);
+    const bool         outputImage = parser.IsSet("output-image");
     if (dimension == 2)
     {
       CheckRegistrationMemory<2>(fixedInformation, movingInformation, options, outputImage, 1, limit);
