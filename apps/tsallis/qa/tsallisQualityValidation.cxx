@@ -142,24 +142,44 @@ QualityRuleFlags(const CaptureRangeRow & row, const QualityRule & rule)
   return decision.verdict == CheckType::Verdict::Suspect;
 }
 
+namespace
+{
+void
+AddToCounts(QualityCounts & c, const CaptureRangeRow & row, const QualityRule & rule)
+{
+  const bool flagged = QualityRuleFlags(row, rule);
+  if (row.success)
+  {
+    c.successes += 1;
+    c.successesFlagged += flagged ? 1 : 0;
+  }
+  else
+  {
+    c.failures += 1;
+    c.failuresFlagged += flagged ? 1 : 0;
+  }
+  c.verdictsChanged += flagged != (row.qaVerdict != "pass") ? 1 : 0;
+}
+} // namespace
+
 QualityCounts
 CountQuality(const std::vector<CaptureRangeRow> & rows, const QualityRule & rule)
 {
   QualityCounts c;
   for (const auto & row : rows)
   {
-    const bool flagged = QualityRuleFlags(row, rule);
-    if (row.success)
-    {
-      c.successes += 1;
-      c.successesFlagged += flagged ? 1 : 0;
-    }
-    else
-    {
-      c.failures += 1;
-      c.failuresFlagged += flagged ? 1 : 0;
-    }
-    c.verdictsChanged += flagged != (row.qaVerdict != "pass") ? 1 : 0;
+    AddToCounts(c, row, rule);
+  }
+  return c;
+}
+
+QualityCounts
+CountQuality(const std::vector<const CaptureRangeRow *> & rows, const QualityRule & rule)
+{
+  QualityCounts c;
+  for (const auto * row : rows)
+  {
+    AddToCounts(c, *row, rule);
   }
   return c;
 }
@@ -179,11 +199,14 @@ std::vector<QualityRocPoint>
 QualityRocCurves(const std::vector<QualityStudy> & studies, const QualityRule & rule,
                  const std::vector<unsigned int> & disagreementCounts)
 {
-  std::map<std::string, std::vector<CaptureRangeRow>> byModality;
+  std::map<std::string, std::vector<const CaptureRangeRow *>> byModality;
   for (const auto & s : studies)
   {
     auto & rows = byModality[s.modality];
-    rows.insert(rows.end(), s.rows.begin(), s.rows.end());
+    for (const auto & row : s.rows)
+    {
+      rows.push_back(&row);
+    }
   }
   // The sweep, with the rule's own distance on it.
   std::vector<double> distances = QualityRocDistances();
@@ -346,12 +369,7 @@ FormatQualityValidation(const std::vector<QualityStudy> & studies, const Quality
     std::vector<std::pair<std::string, QualityCounts>> rows;
     for (const auto & e : g)
     {
-      std::vector<CaptureRangeRow> copy;
-      for (const auto * r : e.second)
-      {
-        copy.push_back(*r);
-      }
-      rows.emplace_back(e.first, CountQuality(copy, rule));
+      rows.emplace_back(e.first, CountQuality(e.second, rule));
     }
     WriteCountsTable(os, title, rows);
   };
@@ -366,11 +384,14 @@ FormatQualityValidation(const std::vector<QualityStudy> & studies, const Quality
      << " rows have a recorded verdict other than the rule's (0 when every study ran with these thresholds; "
         "otherwise the study's own `--qa-*` settings differ).\n\n";
   // The rule's neighbours, per modality.
-  std::map<std::string, std::vector<CaptureRangeRow>> pooled;
+  std::map<std::string, std::vector<const CaptureRangeRow *>> pooled;
   for (const auto & s : studies)
   {
     auto & v = pooled[ModalityLabel(s.modality)];
-    v.insert(v.end(), s.rows.begin(), s.rows.end());
+    for (const auto & row : s.rows)
+    {
+      v.push_back(&row);
+    }
   }
   os << "Neighbouring rules (failures flagged, successes flagged):\n\n| distance (mm) | disagreeing restarts |";
   for (const auto & p : pooled)

@@ -71,8 +71,12 @@ struct QualityCounts
   std::size_t verdictsChanged{ 0 };
 };
 
+/** The counts of the rows under the rule (QualityRuleFlags decides each one), of a study's rows or of rows pooled
+ * from several studies (the pointers' rows, not copied). */
 QualityCounts
 CountQuality(const std::vector<CaptureRangeRow> & rows, const QualityRule & rule);
+QualityCounts
+CountQuality(const std::vector<const CaptureRangeRow *> & rows, const QualityRule & rule);
 
 /** One point of an ROC curve: the counts of one modality's rows for a rule. */
 struct QualityRocPoint
