@@ -119,9 +119,12 @@ if(TARGET TsallisTool)
   target_compile_definitions(TsallisToolTests
                              PRIVATE TSALLIS_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz-regressions")
   target_compile_definitions(TsallisToolTests PRIVATE ${TsallisRegistration_TEST_DATA_DEFINES})
-  # tsallisMalformedInputGTest.cxx runs the built tool on malformed binary images.
-  target_compile_definitions(TsallisToolTests PRIVATE TSALLIS_TOOL="$<TARGET_FILE:tsallis>")
-  add_dependencies(TsallisToolTests tsallis)
+  # tsallisMalformedInputGTest.cxx runs the built tool on malformed binary images, some of them under
+  # TsallisPeakResidentMemory (a few lines of POSIX, no ITK), which measures the tool's own peak resident memory.
+  add_executable(TsallisPeakResidentMemory tsallisPeakResidentMemory.cxx)
+  target_compile_definitions(TsallisToolTests PRIVATE TSALLIS_TOOL="$<TARGET_FILE:tsallis>"
+                             TSALLIS_PEAK_RESIDENT_MEMORY="$<TARGET_FILE:TsallisPeakResidentMemory>")
+  add_dependencies(TsallisToolTests tsallis TsallisPeakResidentMemory)
   gtest_discover_tests(TsallisToolTests PROPERTIES LABELS tool DISCOVERY_TIMEOUT 60)
 
   # Ground-truth 3D validation on the RIRE-like phantom (CT and PET to MR, the Shannon limit of mit/nmit).

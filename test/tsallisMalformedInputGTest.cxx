@@ -43,7 +43,6 @@
 #include <map>
 #include <regex>
 #include <sstream>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -557,7 +556,9 @@ TEST(TsallisToolDicomDirectory, FilesThatAreNotDicomAreNamedOnStderr)
 // ---------------------------------------------------------------------------------------------------------
 // Bounded resources (issue 29): the three inputs that made 'tsallis register' hang, allocate more than 9 GB, or fail
 // only after the registration are refused with exit code 2 and one line, within 5 s and under 200 MB of peak
-// resident memory (measured on the child process with wait4).
+// resident memory. The tool runs under TsallisPeakResidentMemory, which forks it from a small process and reports its
+// wait4 ru_maxrss: forked from this test process, the figure would include this process's own resident set, hundreds
+// of MB after the other tests of the binary have run in it.
 
 /** A 40 x 40 x 24 MetaImage of bytes (a smooth pattern) with the given NDims and ElementSpacing fields. */
 void
@@ -646,12 +647,15 @@ TEST_P(TsallisToolBoundedResources, RefusedWithinFiveSecondsAndUnder200MB)
   const fs::path moving = fs::exists(dir / "moving.nrrd") ? dir / "moving.nrrd" : dir / "moving.mha";
   const auto     before = Snapshot(dir);
 
-  std::vector<std::string> arguments{ TSALLIS_TOOL, "register",      "--fixed", (dir / "fixed.mha").string(),
-                                      "--moving",   moving.string(), "--quiet" };
+  const fs::path           err = dir.parent_path() / (std::string(c.name) + ".stderr");
+  const fs::path           report = dir.parent_path() / (std::string(c.name) + ".peak");
+  std::vector<std::string> arguments{
+    TSALLIS_PEAK_RESIDENT_MEMORY, report.string(), TSALLIS_TOOL,    "register", "--fixed",
+    (dir / "fixed.mha").string(), "--moving",      moving.string(), "--quiet"
+  };
   arguments.insert(arguments.end(), extra.begin(), extra.end());
-  const fs::path err = dir.parent_path() / (std::string(c.name) + ".stderr");
-  const auto     start = std::chrono::steady_clock::now();
-  const pid_t    child = ::fork();
+  const auto  start = std::chrono::steady_clock::now();
+  const pid_t child = ::fork();
   ASSERT_GE(child, 0);
   if (child == 0)
   {
@@ -666,12 +670,14 @@ TEST_P(TsallisToolBoundedResources, RefusedWithinFiveSecondsAndUnder200MB)
     ::execv(argv[0], argv.data());
     std::_Exit(127);
   }
-  int           status = 0;
-  struct rusage usage
-  {};
-  ASSERT_EQ(::wait4(child, &status, 0, &usage), child);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const double peakMiB = usage.ru_maxrss / 1024.0; // ru_maxrss is in KiB on Linux
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  const double       seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::istringstream peakText(ReadBytes(report));
+  long               peakKiB = -1; // ru_maxrss is in KiB on Linux
+  ASSERT_TRUE(peakText >> peakKiB) << "no peak in '" << report.string() << "'";
+  ASSERT_GT(peakKiB, 0);
+  const double peakMiB = peakKiB / 1024.0;
   std::cout << c.name << ": exit " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1) << ", " << seconds << " s, "
             << peakMiB << " MiB peak resident\n";
 
@@ -695,6 +701,7 @@ TEST_P(TsallisToolBoundedResources, RefusedWithinFiveSecondsAndUnder200MB)
   EXPECT_EQ(Snapshot(dir), before) << "an input was changed, or a file was written";
   fs::remove_all(dir);
   fs::remove(err);
+  fs::remove(report);
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, TsallisToolBoundedResources, testing::ValuesIn(boundedCases),
