@@ -204,20 +204,12 @@ ReadPngSize(const std::string & fileName, int & width, int & height)
 
 namespace
 {
+/** A field that must be a finite number (white space around it aside); throws InputError naming it otherwise. */
 double
 ParseNumberField(const std::string & text, const std::string & what, const std::string & where)
 {
-  std::size_t used = 0;
-  double      v = 0.0;
-  try
-  {
-    v = std::stod(text, &used);
-  }
-  catch (const std::exception &)
-  {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v))
+  double v = 0.0;
+  if (!ParseNumber(text, v))
   {
     throw InputError(where + ": the " + what + " '" + text + "' is not a number");
   }
@@ -229,8 +221,8 @@ ParseNumberField(const std::string & text, const std::string & what, const std::
 double
 ParseWholeNumberField(const std::string & text, const std::string & what, const std::string & where, double maximum)
 {
-  const double v = ParseNumberField(text, what, where);
-  if (v < 0.0 || v > maximum || v != std::floor(v))
+  double v = 0.0;
+  if (!ParseWholeNumber(text, maximum, v))
   {
     throw InputError(where + ": the " + what + " '" + text + "' is not a whole number from 0 to " +
                      FormatNumber(maximum));
