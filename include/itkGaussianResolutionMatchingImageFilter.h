@@ -34,8 +34,10 @@ namespace itk
  *   \approx \frac{\sqrt{F_{\mathrm{target},d}^2 - F_{\mathrm{source},d}^2}}{2.3548} .
  * \f]
  * All widths are in physical units (mm). A target narrower than the source on any axis cannot be reached by blurring
- * and makes the filter throw an itk::ExceptionObject, as do negative or non-finite widths. The output has the input's
- * grid; the kernel is normalised and the boundary zero-flux, so the mean intensity is preserved.
+ * and makes the filter throw an itk::ExceptionObject, as do negative or non-finite widths and a blur beyond what
+ * DiscreteGaussianImageFilter can compute (a sigma above about 26.6 voxels, VerifyDiscreteGaussianBlur()), whose
+ * kernel would overflow to NaN. The output has the input's grid; the kernel is normalised and the boundary
+ * zero-flux, so the mean intensity is preserved.
  *
  * Typical resolutions (FWHM) used by the tsallis tool when the user gives a modality instead of a number:
  * MR about 1 mm, CT about 1 mm (or its voxel size), PET about 8.5 mm (RIRE's PET, 8-9 mm).

@@ -21,8 +21,10 @@
 #include "itkGaussianResolutionMatchingImageFilter.h"
 
 #include "itkDiscreteGaussianImageFilter.h"
+#include "itkDiscreteGaussianVarianceCheck.h"
 
 #include <cmath>
+#include <sstream>
 
 namespace itk
 {
@@ -102,6 +104,13 @@ GaussianResolutionMatchingImageFilter<TInputImage, TOutputImage>::GenerateData()
   typename BlurType::ArrayType variance;
   for (unsigned int d = 0; d < ImageDimension; ++d)
   {
+    if (sigmas[d] > 0.0)
+    {
+      std::ostringstream what;
+      what << "GaussianResolutionMatchingImageFilter: matching a resolution of " << m_SourceFWHM[d] << " mm to one of "
+           << m_TargetFWHM[d] << " mm (FWHM)";
+      VerifyDiscreteGaussianBlur(what.str(), d, sigmas[d], this->GetInput()->GetSpacing()[d]);
+    }
     variance[d] = sigmas[d] * sigmas[d];
   }
   auto blur = BlurType::New();

@@ -41,7 +41,9 @@ namespace itk
  *
  * The blur is a DiscreteGaussianImageFilter (accurate also for sigmas below one voxel, zero-flux Neumann boundary,
  * normalised kernel: the mean intensity is preserved). The voxel size must be positive and finite, otherwise the
- * filter throws an itk::ExceptionObject.
+ * filter throws an itk::ExceptionObject. It also throws, naming the axis and the sigma, when a blur is beyond what
+ * DiscreteGaussianImageFilter can compute (a sigma above about 26.6 input voxels, VerifyDiscreteGaussianBlur()), where
+ * the kernel would overflow and the output would be NaN.
  *
  * Memory: the output is computed in slabs along its slowest axis (ComputeNumberOfStreamDivisions()), each from the
  * part of the blurred input it needs, so that beyond its input and output the filter holds about 16 MiB per blur pass

@@ -21,6 +21,7 @@
 #include "itkResampleToCubicVoxelsImageFilter.h"
 
 #include "itkDiscreteGaussianImageFilter.h"
+#include "itkDiscreteGaussianVarianceCheck.h"
 #include "itkIdentityTransform.h"
 #include "itkLinearInterpolateImageFunction.h"
 #include "itkResampleImageFilter.h"
@@ -28,6 +29,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 namespace itk
 {
@@ -173,6 +175,12 @@ ResampleToCubicVoxelsImageFilter<TInputImage, TOutputImage>::GenerateData()
   typename BlurType::ArrayType variance;
   for (unsigned int d = 0; d < ImageDimension; ++d)
   {
+    if (sigmas[d] > 0.0)
+    {
+      std::ostringstream what;
+      what << "ResampleToCubicVoxelsImageFilter: resampling to " << m_VoxelSize << " mm cubic voxels";
+      VerifyDiscreteGaussianBlur(what.str(), d, sigmas[d], input->GetSpacing()[d]);
+    }
     variance[d] = sigmas[d] * sigmas[d];
   }
 

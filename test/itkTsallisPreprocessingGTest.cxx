@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 // Tests of the paper's pre-processing: resampling to cubic voxels and resolution matching.
+#include "itkDiscreteGaussianVarianceCheck.h"
 #include "itkGaussianResolutionMatchingImageFilter.h"
 #include "itkResampleToCubicVoxelsImageFilter.h"
 
@@ -31,6 +32,7 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace
 {
@@ -405,4 +407,97 @@ TEST(GaussianResolutionMatching, RejectsATargetSharperThanTheSource)
   EXPECT_THROW(filter->Update(), itk::ExceptionObject);
   EXPECT_THROW(filter->ComputeSigmas(itk::FixedArray<double, 3>(2.0), itk::FixedArray<double, 3>(1.0)),
                itk::ExceptionObject);
+}
+
+// The range of DiscreteGaussianImageFilter (itkDiscreteGaussianVarianceCheck.h), checked against the filter itself: a
+// variance the check accepts blurs a constant 1D signal into the same constant; one it refuses gives NaN.
+TEST(DiscreteGaussianVarianceCheck, AgreesWithTheFilter)
+{
+  using Image1D = itk::Image<float, 1>;
+  const auto blurConstant = [](double variance) {
+    auto input = MakeImage<Image1D>(Image1D::SizeType{ { 9 } }, Image1D::SpacingType(1.0), 2.0f);
+    auto blur = itk::DiscreteGaussianImageFilter<Image1D, Image1D>::New();
+    blur->SetInput(input);
+    blur->SetVariance(variance);
+    blur->SetMaximumError(0.001);
+    blur->SetMaximumKernelWidth(4096); // no truncation (and no warning) up to the largest variance tried
+    blur->Update();
+    return blur->GetOutput()->GetPixel(Image1D::IndexType{ { 4 } });
+  };
+  for (double variance : { 0.25, 1.0, 100.0, 400.0, 700.0 })
+  {
+    EXPECT_TRUE(itk::IsDiscreteGaussianVarianceComputable(variance)) << variance;
+    EXPECT_NEAR(blurConstant(variance), 2.0, 1e-4) << variance;
+  }
+  for (double variance : { 720.0, 1000.0, 1e5 })
+  {
+    EXPECT_FALSE(itk::IsDiscreteGaussianVarianceComputable(variance)) << variance;
+    EXPECT_TRUE(std::isnan(blurConstant(variance))) << variance;
+  }
+  EXPECT_TRUE(itk::IsDiscreteGaussianVarianceComputable(0.0));
+  EXPECT_FALSE(itk::IsDiscreteGaussianVarianceComputable(-1.0));
+  EXPECT_FALSE(itk::IsDiscreteGaussianVarianceComputable(std::numeric_limits<double>::quiet_NaN()));
+  EXPECT_FALSE(itk::IsDiscreteGaussianVarianceComputable(std::numeric_limits<double>::infinity()));
+}
+
+/** The description of the exception that call throws, or "" when it throws none. */
+template <typename TCall>
+std::string
+ExceptionDescription(TCall call)
+{
+  try
+  {
+    call();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    return e.GetDescription();
+  }
+  return "";
+}
+
+TEST(ResampleToCubicVoxels, RefusesABlurBeyondTheFiltersRange)
+{
+  // 1 mm voxels to 100 mm: sigma sqrt(100^2 - 1) / 2.3548 = 42.46 voxels, a variance of 1803 voxels squared.
+  auto input = MakeImage<Image3D>(Image3D::SizeType{ { 8, 8, 8 } }, Image3D::SpacingType(1.0), 5.0f);
+  auto filter = itk::ResampleToCubicVoxelsImageFilter<Image3D>::New();
+  filter->SetInput(input);
+  filter->SetVoxelSize(100.0);
+  const std::string message = ExceptionDescription([&] { filter->Update(); });
+  EXPECT_NE(message.find("ResampleToCubicVoxelsImageFilter: resampling to 100 mm cubic voxels needs a Gaussian blur "
+                         "of sigma 42.464 mm"),
+            std::string::npos)
+    << message;
+  EXPECT_NE(message.find("along axis 0, 42.464 voxels of 1 mm"), std::string::npos) << message;
+  EXPECT_NE(message.find("beyond what DiscreteGaussianImageFilter can compute"), std::string::npos) << message;
+
+  // 25 voxels of sigma (variance 625) are within it: the constant image stays constant, no NaN.
+  filter->SetVoxelSize(std::sqrt(1.0 + std::pow(25.0 * 2.354820045030949, 2)));
+  filter->SetMaximumKernelWidth(4096);
+  ASSERT_EQ(ExceptionDescription([&] { filter->Update(); }), "");
+  for (itk::ImageRegionConstIterator<Image3D> it(filter->GetOutput(), filter->GetOutput()->GetLargestPossibleRegion());
+       !it.IsAtEnd();
+       ++it)
+  {
+    ASSERT_NEAR(it.Get(), 5.0, 1e-3);
+  }
+}
+
+TEST(GaussianResolutionMatching, RefusesABlurBeyondTheFiltersRange)
+{
+  Image3D::SpacingType spacing(1.0);
+  spacing[2] = 4.0;
+  auto input = MakeImage<Image3D>(Image3D::SizeType{ { 8, 8, 8 } }, spacing, 1.0f);
+  auto filter = itk::GaussianResolutionMatchingImageFilter<Image3D>::New();
+  filter->SetInput(input);
+  itk::FixedArray<double, 3> source(1.0), target(1.0);
+  target[2] = 1000.0; // sigma 424.7 mm along z, 106.2 voxels of 4 mm
+  filter->SetSourceFWHM(source);
+  filter->SetTargetFWHM(target);
+  const std::string message = ExceptionDescription([&] { filter->Update(); });
+  EXPECT_NE(message.find("GaussianResolutionMatchingImageFilter: matching a resolution of 1 mm to one of 1000 mm "
+                         "(FWHM) needs a Gaussian blur of sigma 424.661 mm"),
+            std::string::npos)
+    << message;
+  EXPECT_NE(message.find("along axis 2, 106.165 voxels of 4 mm"), std::string::npos) << message;
 }

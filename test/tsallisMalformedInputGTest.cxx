@@ -555,7 +555,8 @@ TEST(TsallisToolDicomDirectory, FilesThatAreNotDicomAreNamedOnStderr)
 
 // ---------------------------------------------------------------------------------------------------------
 // Bounded resources (issue 29): the three inputs that made 'tsallis register' hang, allocate more than 9 GB, or fail
-// only after the registration are refused with exit code 2 and one line, within 5 s and under 200 MB of peak
+// only after the registration, and a level so coarse that the blur before it overflowed to NaN, are refused with exit
+// code 2 and one line, within 5 s and under 200 MB of peak
 // resident memory. The tool runs under TsallisPeakResidentMemory, which forks it from a small process and reports its
 // wait4 ru_maxrss: forked from this test process, the figure would include this process's own resident set, hundreds
 // of MB after the other tests of the binary have run in it.
@@ -627,6 +628,14 @@ const BoundedCase boundedCases[] = {
     },
     R"(cannot read image '@/moving.nrrd': its field of view along axis 2 is 1.57286e\+06 mm \(24 voxels of 65536 )"
     R"(mm\), more than the 5000 mm that any image the tool reads may span \(is the spacing in its header wrong\?\))" },
+  { "LevelTooCoarseForTheBlur", // a blur of 425 voxels of sigma: DiscreteGaussianImageFilter gave NaN, blamed on the MR
+    [](const fs::path & dir) {
+      WriteMetaVolume(dir / "moving.mha", "3", "1 1 1");
+      return std::vector<std::string>{ "--levels", "1000", "--output-transform", (dir / "out.tfm").string() };
+    },
+    R"(registration failed: ResampleToCubicVoxelsImageFilter: resampling to 1000 mm cubic voxels needs a Gaussian )"
+    R"(blur of sigma 424\.661 mm along axis 0, 424\.661 voxels of 1 mm: beyond what DiscreteGaussianImageFilter can )"
+    R"(compute \(its kernel overflows to NaN beyond a variance of about 709 voxels squared, a sigma of 26\.6 voxels\))" },
   { "OutputTransformIntoAMissingDirectory", // refused only after the registration
     [](const fs::path & dir) {
       WriteMetaVolume(dir / "moving.mha", "3", "1 1 1");
