@@ -420,6 +420,12 @@ private:
   SizeValueType
   OptimizerEvaluations() const;
 
+  /** Appends to the description of an exception thrown inside a level which level it was, after how many
+   * evaluations, and how far the search had moved the transform's centre from its start: a search that wandered out
+   * of the images' overlap (a level too coarse for the images) then says so. */
+  void
+  AddLevelContext(ExceptionObject & e) const;
+
   typename FixedImageType::ConstPointer       m_FixedImage;
   typename MovingImageType::ConstPointer      m_MovingImage;
   typename MetricType::Pointer                m_Metric;
@@ -445,6 +451,7 @@ private:
   std::vector<LevelReport>                  m_LevelReports;
   double                                    m_LevelStartTime{ 0.0 };
   double                                    m_FinalMetricValue{ 0.0 };
+  typename TransformType::OutputVectorType  m_StartTranslation{};
   TsallisMetricv4Enums::HistogramEstimation m_MetricHistogramEstimation{
     TsallisMetricv4Enums::HistogramEstimation::NearestBin
   };

@@ -36,6 +36,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <sstream>
 #include <type_traits>
 
 namespace itk
@@ -567,6 +568,24 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::EndLevel()
 
 template <typename TFixedImage, typename TMovingImage>
 void
+MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::AddLevelContext(ExceptionObject & e) const
+{
+  if (m_LevelReports.empty() || !m_LevelReports.back().stopCondition.empty() || m_Transform.IsNull())
+  {
+    return; // not thrown inside a level
+  }
+  const LevelReport & report = m_LevelReports.back();
+  const auto          moved = m_Transform->GetTranslation() - m_StartTranslation;
+  std::ostringstream  context;
+  context << e.GetDescription() << " (during level " << report.level + 1 << " of " << m_SamplingResolutions.size()
+          << ", " << report.samplingResolution << " mm sampling, after " << this->OptimizerEvaluations()
+          << " evaluations of the measure; the search had moved the transform's centre " << moved.GetNorm()
+          << " mm from where it started)";
+  e.SetDescription(context.str());
+}
+
+template <typename TFixedImage, typename TMovingImage>
+void
 MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::VerifyFiniteIntensities(
   const InternalImageType * image, const char * name) const
 {
@@ -627,6 +646,7 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Update()
 
   // 2. Starting estimate.
   this->InitializeTransform();
+  m_StartTranslation = m_Transform->GetTranslation();
 
   // 3. The pyramid.
   const unsigned int numberOfLevels = static_cast<unsigned int>(m_SamplingResolutions.size());
@@ -685,6 +705,15 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Update()
     }
     // The value (and any entropies the metric keeps) at the final transform, finest level.
     m_FinalMetricValue = m_Metric->GetValue();
+  }
+  catch (ExceptionObject & e)
+  {
+    if (histogramMetric != nullptr)
+    {
+      histogramMetric->SetHistogramEstimation(m_MetricHistogramEstimation);
+    }
+    this->AddLevelContext(e);
+    throw;
   }
   catch (...)
   {

@@ -1221,6 +1221,110 @@ TEST(MultiResolutionHillClimbingRegistration, FastScheduleRecoversAKnownShiftFor
   itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(savedThreads);
 }
 
+namespace
+{
+/** NMI that throws from its ThrowAt-th evaluation on (0: never), as a measure does when the search leaves the
+ * overlap. */
+class FailingNMIMetric : public itk::NormalizedTsallisMutualInformationImageToImageMetricv4<ImageType>
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(FailingNMIMetric);
+  using Self = FailingNMIMetric;
+  using Superclass = itk::NormalizedTsallisMutualInformationImageToImageMetricv4<ImageType>;
+  using Pointer = itk::SmartPointer<Self>;
+  itkNewMacro(Self);
+
+  MeasureType
+  GetValue() const override
+  {
+    ++m_Evaluations;
+    if (m_ThrowAt > 0 && m_Evaluations >= m_ThrowAt)
+    {
+      itkExceptionMacro("simulated loss of overlap");
+    }
+    return Superclass::GetValue();
+  }
+
+  mutable unsigned int m_Evaluations{ 0 };
+  unsigned int         m_ThrowAt{ 0 };
+
+protected:
+  FailingNMIMetric() = default;
+  ~FailingNMIMetric() override = default;
+};
+} // namespace
+
+// An exception from inside a level reaches the caller with the level, its sampling and how far the search had moved
+// the transform's centre (here from the identity, the blobs' grids being the same) appended; its own text is kept.
+TEST(MultiResolutionHillClimbingRegistration, AnErrorInsideALevelSaysWhichLevelAndHowFarTheSearchHadMoved)
+{
+  using RegistrationType = itk::MultiResolutionHillClimbingRegistration<ImageType, ImageType>;
+  const auto fixed = MakeBlob(24.0, 22.0, 1.0);
+  const auto moving = MakeBlob(30.0, 17.0, 1.0);
+  const auto run = [&](unsigned int throwAt, std::string & message) {
+    auto registration = RegistrationType::New();
+    registration->SetFixedImage(fixed);
+    registration->SetMovingImage(moving);
+    auto metric = FailingNMIMetric::New();
+    metric->SetNumberOfHistogramBins(32);
+    metric->m_ThrowAt = throwAt;
+    registration->SetMetric(metric);
+    registration->SetSchedule(RegistrationType::GetPresetSchedule("paper"));
+    try
+    {
+      registration->Update();
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      message = e.GetDescription();
+    }
+    return registration;
+  };
+  std::string  none;
+  const auto   complete = run(0, none);
+  const auto & reports = complete->GetLevelReports();
+  ASSERT_EQ(none, "");
+  ASSERT_EQ(reports.size(), 3u);
+  // The metric is also evaluated once per level by the registration method (its initialisation) and before
+  // the first level; fail well inside level 2.
+  const unsigned int throwAt = static_cast<unsigned int>(reports[0].metricEvaluations) + 10;
+  ASSERT_LT(throwAt, reports[0].metricEvaluations + reports[1].metricEvaluations);
+  std::string message;
+  const auto  failed = run(throwAt, message);
+  EXPECT_NE(message.find("simulated loss of overlap (during level 2 of 3, 3 mm sampling, after "), std::string::npos)
+    << message;
+  const std::string moved = " evaluations of the measure; the search had moved the transform's centre ";
+  const std::size_t at = message.find(moved);
+  ASSERT_NE(at, std::string::npos) << message;
+  std::istringstream distanceText(message.substr(at + moved.size()));
+  double             distance = -1.0;
+  std::string        unit;
+  ASSERT_TRUE(distanceText >> distance >> unit) << message;
+  EXPECT_EQ(unit, "mm");
+  const double expected = failed->GetTransform()->GetTranslation().GetNorm();
+  EXPECT_GT(expected, 1.0); // level 1 moved it towards the shift of (6, -5) mm
+  EXPECT_NEAR(distance, expected, 1e-4 * expected) << message;
+  EXPECT_EQ(message.substr(message.size() - std::string(" mm from where it started)").size()),
+            " mm from where it started)");
+
+  // An error before any level (a NaN voxel) is passed on as it was.
+  auto nanImage = MakeBlob(24.0, 22.0, 1.0);
+  nanImage->SetPixel({ { 3, 4 } }, std::numeric_limits<float>::quiet_NaN());
+  auto registration = RegistrationType::New();
+  registration->SetFixedImage(nanImage);
+  registration->SetMovingImage(moving);
+  registration->SetMetric(FailingNMIMetric::New());
+  try
+  {
+    registration->Update();
+    ADD_FAILURE() << "no exception";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    EXPECT_EQ(std::string(e.GetDescription()).find("(during level"), std::string::npos) << e.GetDescription();
+  }
+}
+
 // FinestLevelParzenWindow: with the hill climber and a final step below finest/16, the last level climbs with the
 // metric's own estimation down to finest/16 and a Parzen-window stage follows down to the final step (an extra
 // level report); with a final step of finest/16 or more the whole last level uses Parzen windows. The caller's
