@@ -361,6 +361,11 @@ if(TARGET tsallis)
     ARGS overlap --out @grad2d.nrrd --no-figures PRESERVE @grad2d.nrrd)
   tsallis_cli_test(phantom-bad-seed 2 "^tsallis phantom: --seed must be an integer"
     ARGS phantom --out @phantom --seed abc ABSENT @phantom)
+  tsallis_cli_test(phantom-unknown-generator 2
+    "^tsallis phantom: --generator: unknown phantom generator 'nope' \\(colin-rire, fuzzy, modern, inia or itk-head\\)"
+    ARGS phantom --out @phantom --generator nope ABSENT @phantom)
+  tsallis_cli_test(clinical-manifest-not-a-file 2 "^tsallis clinical: cannot read the manifest '/dev/null': it is not a regular file"
+    ARGS clinical --manifest /dev/null --out @study ABSENT @study)
   tsallis_cli_test(capture-range-missing-truth 2 "^tsallis capture-range: --truth is required"
     ARGS capture-range --fixed @grad3d.nrrd --moving @grad3d.nrrd --out @study ABSENT @study)
   tsallis_cli_test(clinical-missing-manifest 2 "^tsallis clinical: cannot read the manifest '[^']*pairs.csv'"

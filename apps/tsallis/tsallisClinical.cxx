@@ -229,7 +229,8 @@ ReadClinicalManifest(const std::string & path)
 {
   if (!fs::is_regular_file(path))
   {
-    throw InputError("cannot read the manifest '" + path + "': no such file");
+    throw InputError("cannot read the manifest '" + path +
+                     "': " + (fs::exists(path) ? "it is not a regular file" : "no such file"));
   }
   return ParseClinicalManifest(ReadTextFile(path), path, fs::path(path).parent_path().string());
 }

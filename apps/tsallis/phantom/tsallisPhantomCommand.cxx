@@ -15,6 +15,8 @@
 #include <filesystem>
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include <unistd.h>
 
@@ -159,7 +161,14 @@ tsallis::RunPhantomCommand(int argc, char * argv[])
     options.makeLabels = parser.GetFlag("labels");
     const std::string colin = parser.GetString("colin");
     const std::string generator = parser.GetString("generator");
-    VerifyPhantomGeneratorName(generator);
+    try
+    {
+      VerifyPhantomGeneratorName(generator);
+    }
+    catch (const std::invalid_argument & e)
+    {
+      throw UsageError(std::string("--generator: ") + e.what()); // a wrong command line: exit code 2
+    }
     if (generator != "colin-rire")
     {
       for (const char * option : { "max-rotation", "max-translation", "labels" })
