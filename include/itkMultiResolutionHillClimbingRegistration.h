@@ -420,6 +420,11 @@ private:
   SizeValueType
   OptimizerEvaluations() const;
 
+  /** Throws, naming the level, the image and the axis, when the pyramid's smoothing at that level could not run on
+   * the image (fewer than 4 voxels along an axis). */
+  void
+  VerifySmoothable(const InternalImageType * image, const char * name, unsigned int level, double sigma) const;
+
   /** Appends to the description of an exception thrown inside a level which level it was, after how many
    * evaluations, and how far the search had moved the transform's centre from its start: a search that wandered out
    * of the images' overlap (a level too coarse for the images) then says so. */

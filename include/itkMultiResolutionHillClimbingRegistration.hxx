@@ -586,6 +586,32 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::AddLevelCont
 
 template <typename TFixedImage, typename TMovingImage>
 void
+MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::VerifySmoothable(const InternalImageType * image,
+                                                                                     const char *              name,
+                                                                                     unsigned int              level,
+                                                                                     double sigma) const
+{
+  // ImageRegistrationMethodv4 smooths each level with a SmoothingRecursiveGaussianImageFilter, whose recursive
+  // filters need at least 4 voxels along every axis; say so in terms of the schedule before the pyramid starts.
+  constexpr SizeValueType minimumVoxels = 4;
+  const auto              size = image->GetLargestPossibleRegion().GetSize();
+  for (unsigned int d = 0; d < ImageDimension; ++d)
+  {
+    if (size[d] < minimumVoxels)
+    {
+      itkExceptionMacro("Level " << level + 1 << " of " << m_SamplingResolutions.size() << " ("
+                                 << m_SamplingResolutions[level] << " mm sampling) smooths the images with a Gaussian "
+                                 << "of sigma " << sigma << " mm, which needs at least " << minimumVoxels
+                                 << " voxels along every axis, and the pre-processed " << name << " image has "
+                                 << size[d] << " along axis " << d << " (" << size << " voxels of "
+                                 << image->GetSpacing() << " mm): use a schedule whose levels are all its finest one "
+                                 << "(no smoothing), or an image that covers more along that axis.");
+    }
+  }
+}
+
+template <typename TFixedImage, typename TMovingImage>
+void
 MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::VerifyFiniteIntensities(
   const InternalImageType * image, const char * name) const
 {
@@ -675,6 +701,11 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Update()
     }
     m_Registration->SetShrinkFactorsPerDimension(l, shrink);
     sigmas[l] = ComputeSmoothingSigma(m_SamplingResolutions[l], finestSpacing);
+    if (sigmas[l] > 0.0)
+    {
+      this->VerifySmoothable(m_PreprocessedFixedImage, "fixed", l, sigmas[l]);
+      this->VerifySmoothable(m_PreprocessedMovingImage, "moving", l, sigmas[l]);
+    }
   }
   m_Registration->SetSmoothingSigmasPerLevel(sigmas);
   m_Registration->SmoothingSigmasAreSpecifiedInPhysicalUnitsOn();

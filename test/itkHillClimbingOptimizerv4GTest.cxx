@@ -1325,6 +1325,51 @@ TEST(MultiResolutionHillClimbingRegistration, AnErrorInsideALevelSaysWhichLevelA
   }
 }
 
+// An image too thin for the pyramid's smoothing (SmoothingRecursiveGaussianImageFilter needs 4 voxels along every
+// axis) is refused before the pyramid, with the level, the image and the axis; a schedule without smoothing runs.
+TEST(MultiResolutionHillClimbingRegistration, AnImageTooThinForTheSmoothingOfALevelIsNamed)
+{
+  using Image3D = itk::Image<float, 3>;
+  using RegistrationType = itk::MultiResolutionHillClimbingRegistration<Image3D, Image3D>;
+  auto thin = Image3D::New();
+  thin->SetRegions(Image3D::SizeType{ { 30, 30, 3 } }); // 1 mm voxels: 20 x 20 x 2 after the 1.5 mm resampling
+  thin->Allocate();
+  for (itk::ImageRegionIteratorWithIndex<Image3D> it(thin, thin->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+  {
+    const double dx = it.GetIndex()[0] - 14.0;
+    const double dy = it.GetIndex()[1] - 16.0;
+    it.Set(static_cast<float>(100.0 * std::exp(-(dx * dx / 50.0 + dy * dy / 30.0)) + it.GetIndex()[2]));
+  }
+  const auto run = [&](const std::vector<double> & levels) {
+    auto registration = RegistrationType::New();
+    registration->SetFixedImage(thin);
+    registration->SetMovingImage(thin);
+    auto metric = itk::NormalizedTsallisMutualInformationImageToImageMetricv4<Image3D>::New();
+    metric->SetNumberOfHistogramBins(16);
+    registration->SetMetric(metric);
+    registration->SetSamplingResolutions(levels);
+    registration->SetFinalStepDivisor(4.0);
+    try
+    {
+      registration->Update();
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      return std::string(e.GetDescription());
+    }
+    return std::string();
+  };
+  const std::string message = run({ 6.0, 3.0, 1.5 });
+  EXPECT_NE(message.find("Level 1 of 3 (6 mm sampling) smooths the images with a Gaussian of sigma 2.467"),
+            std::string::npos)
+    << message;
+  EXPECT_NE(message.find("needs at least 4 voxels along every axis, and the pre-processed fixed image has 2 along "
+                         "axis 2 ([20, 20, 2] voxels of [1.5, 1.5, 1.5] mm)"),
+            std::string::npos)
+    << message;
+  EXPECT_EQ(run({ 1.5 }), "");
+}
+
 // FinestLevelParzenWindow: with the hill climber and a final step below finest/16, the last level climbs with the
 // metric's own estimation down to finest/16 and a Parzen-window stage follows down to the final step (an extra
 // level report); with a final step of finest/16 or more the whole last level uses Parzen windows. The caller's
