@@ -27,6 +27,7 @@
 #include "itkImageRegionIteratorWithIndex.h"
 #include "itkImageSeriesWriter.h"
 #include "itkMetaDataObject.h"
+#include "itkRGBPixel.h"
 
 #include <gtest/gtest.h>
 
@@ -550,6 +551,65 @@ TEST(TsallisToolDicomDirectory, FilesThatAreNotDicomAreNamedOnStderr)
                            (dir / "series" / "README.txt").string() + "', ...\n";
   EXPECT_EQ(text.substr(0, note.size()), note) << text;
   EXPECT_EQ(text.find("cannot read image"), std::string::npos) << text;
+  fs::remove_all(dir);
+}
+
+// A colour image is registered as the grey values ITK's reader makes of it, with a note on stderr (none with
+// --quiet), and the registration of the image with itself still finds the identity.
+TEST(TsallisToolColourImage, IsRegisteredAsGreyWithANoteOnStderr)
+{
+  const fs::path dir = CaseDirectory("ColourImage");
+  using RgbImage = itk::Image<itk::RGBPixel<unsigned char>, 2>;
+  auto image = RgbImage::New();
+  image->SetRegions(RgbImage::SizeType{ { 64, 64 } });
+  image->Allocate();
+  for (itk::ImageRegionIteratorWithIndex<RgbImage> it(image, image->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+  {
+    const double                 dx = it.GetIndex()[0] - 30.0;
+    const double                 dy = it.GetIndex()[1] - 34.0;
+    const double                 blob = 200.0 * std::exp(-(dx * dx / 120.0 + dy * dy / 60.0));
+    itk::RGBPixel<unsigned char> pixel;
+    pixel[0] = static_cast<unsigned char>(blob);
+    pixel[1] = static_cast<unsigned char>(0.5 * blob + 2 * (it.GetIndex()[0] % 8));
+    pixel[2] = static_cast<unsigned char>(40 + it.GetIndex()[1]);
+    it.Set(pixel);
+  }
+  const fs::path png = dir / "colour.png";
+  itk::WriteImage(image, png.string());
+  for (const bool quiet : { false, true })
+  {
+    const fs::path    err = dir / "stderr.txt";
+    const std::string command =
+      Quoted(TSALLIS_TOOL) + " register --fixed " + Quoted(png.string()) + " --moving " + Quoted(png.string()) +
+      " --preset fast --output-transform " + Quoted((dir / "out.tfm").string()) + " --output-json " +
+      Quoted((dir / "out.json").string()) + (quiet ? " --quiet" : "") + " > /dev/null 2> " + Quoted(err.string());
+    const int status = std::system(command.c_str());
+    ASSERT_TRUE(WIFEXITED(status)) << command;
+    EXPECT_EQ(WEXITSTATUS(status), 0) << ReadBytes(err);
+    const std::string text = ReadBytes(err);
+    const std::string note = "tsallis register: the image '" + png.string() +
+                             "' has 3 components per voxel (a colour image?); it is registered as the one grey value "
+                             "per voxel that ITK's reader makes of them (for RGB, the luminance)\n";
+    if (quiet)
+    {
+      EXPECT_EQ(text, "");
+    }
+    else
+    {
+      // Once for the fixed image and once for the moving one, before anything else.
+      EXPECT_EQ(text.substr(0, 2 * note.size()), note + note) << text;
+    }
+    // The image registered with itself: the identity, to well under a pixel.
+    const std::string json = ReadBytes(dir / "out.json");
+    const std::regex  parameters(R"("parameters"\s*:\s*\[\s*([^,\]]+),\s*([^,\]]+),\s*([^,\]]+)\s*\])");
+    std::smatch       m;
+    ASSERT_TRUE(std::regex_search(json, m, parameters)) << json;
+    EXPECT_NEAR(std::stod(m[1]), 0.0, 0.01) << json; // angle (rad)
+    EXPECT_NEAR(std::stod(m[2]), 0.0, 0.1) << json;  // translation (mm)
+    EXPECT_NEAR(std::stod(m[3]), 0.0, 0.1) << json;
+    fs::remove(dir / "out.tfm");
+    fs::remove(dir / "out.json");
+  }
   fs::remove_all(dir);
 }
 

@@ -427,6 +427,12 @@ tsallis::RunRegisterCommand(int argc, char * argv[])
                   << (left.size() == 1 ? "is" : "are") << " not DICOM, left out of the series: '" << left.front() << "'"
                   << (left.size() > 1 ? ", ..." : "") << "\n";
       }
+      if (information->numberOfComponents > 1 && !parser.GetFlag("quiet"))
+      {
+        std::cerr << commandName << ": the image '" << information->path << "' has " << information->numberOfComponents
+                  << " components per voxel (a colour image?); it is registered as the one grey value per voxel "
+                     "that ITK's reader makes of them (for RGB, the luminance)\n";
+      }
     }
     const unsigned int dimension = GetCommonImageDimension(fixedInformation, movingInformation);
     const bool         outputImage = parser.IsSet("output-image");
