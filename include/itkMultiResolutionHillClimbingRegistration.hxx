@@ -726,6 +726,12 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Update()
   {
     m_MetricHistogramEstimation = histogramMetric->GetHistogramEstimation();
   }
+  const auto restoreHistogramEstimation = [this, histogramMetric] {
+    if (histogramMetric != nullptr)
+    {
+      histogramMetric->SetHistogramEstimation(m_MetricHistogramEstimation);
+    }
+  };
   try
   {
     m_Registration->Update();
@@ -739,25 +745,16 @@ MultiResolutionHillClimbingRegistration<TFixedImage, TMovingImage>::Update()
   }
   catch (ExceptionObject & e)
   {
-    if (histogramMetric != nullptr)
-    {
-      histogramMetric->SetHistogramEstimation(m_MetricHistogramEstimation);
-    }
+    restoreHistogramEstimation();
     this->AddLevelContext(e);
     throw;
   }
   catch (...)
   {
-    if (histogramMetric != nullptr)
-    {
-      histogramMetric->SetHistogramEstimation(m_MetricHistogramEstimation);
-    }
+    restoreHistogramEstimation();
     throw;
   }
-  if (histogramMetric != nullptr)
-  {
-    histogramMetric->SetHistogramEstimation(m_MetricHistogramEstimation);
-  }
+  restoreHistogramEstimation();
   this->InvokeEvent(EndEvent());
 }
 

@@ -30,6 +30,8 @@
 #include "itkTranslationTransform.h"
 #include "itkTsallisRegistrationMacro.h"
 
+#include "itkTsallisThrownMessage.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -1270,14 +1272,7 @@ TEST(MultiResolutionHillClimbingRegistration, AnErrorInsideALevelSaysWhichLevelA
     metric->m_ThrowAt = throwAt;
     registration->SetMetric(metric);
     registration->SetSchedule(RegistrationType::GetPresetSchedule("paper"));
-    try
-    {
-      registration->Update();
-    }
-    catch (const itk::ExceptionObject & e)
-    {
-      message = e.GetDescription();
-    }
+    message = itk::TsallisTest::ThrownMessage([&] { registration->Update(); });
     return registration;
   };
   std::string  none;
@@ -1314,15 +1309,9 @@ TEST(MultiResolutionHillClimbingRegistration, AnErrorInsideALevelSaysWhichLevelA
   registration->SetFixedImage(nanImage);
   registration->SetMovingImage(moving);
   registration->SetMetric(FailingNMIMetric::New());
-  try
-  {
-    registration->Update();
-    ADD_FAILURE() << "no exception";
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    EXPECT_EQ(std::string(e.GetDescription()).find("(during level"), std::string::npos) << e.GetDescription();
-  }
+  const std::string nanMessage = itk::TsallisTest::ThrownMessage([&] { registration->Update(); });
+  EXPECT_NE(nanMessage, "") << "no exception";
+  EXPECT_EQ(nanMessage.find("(during level"), std::string::npos) << nanMessage;
 }
 
 // An image too thin for the pyramid's smoothing (SmoothingRecursiveGaussianImageFilter needs 4 voxels along every
@@ -1349,15 +1338,7 @@ TEST(MultiResolutionHillClimbingRegistration, AnImageTooThinForTheSmoothingOfALe
     registration->SetMetric(metric);
     registration->SetSamplingResolutions(levels);
     registration->SetFinalStepDivisor(4.0);
-    try
-    {
-      registration->Update();
-    }
-    catch (const itk::ExceptionObject & e)
-    {
-      return std::string(e.GetDescription());
-    }
-    return std::string();
+    return itk::TsallisTest::ThrownMessage([&] { registration->Update(); });
   };
   const std::string message = run({ 6.0, 3.0, 1.5 });
   EXPECT_NE(message.find("Level 1 of 3 (6 mm sampling) smooths the images with a Gaussian of sigma 2.467"),

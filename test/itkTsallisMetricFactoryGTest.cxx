@@ -20,6 +20,8 @@
 
 #include "itkImage.h"
 
+#include "itkTsallisThrownMessage.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -31,21 +33,7 @@ namespace
 using ImageType = itk::Image<float, 2>;
 using Factory = itk::TsallisMetricFactory<ImageType>;
 
-// The message of the exception a call throws ("" when it throws none).
-template <typename TCall>
-std::string
-ThrownMessage(TCall call)
-{
-  try
-  {
-    call();
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    return e.GetDescription();
-  }
-  return "";
-}
+using itk::TsallisTest::ThrownMessage;
 } // namespace
 
 TEST(TsallisMetricFactory, ParsesNamesAndEntropicIndices)

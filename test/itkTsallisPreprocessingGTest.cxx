@@ -28,6 +28,8 @@
 #include "itkLinearInterpolateImageFunction.h"
 #include "itkResampleImageFilter.h"
 
+#include "itkTsallisThrownMessage.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -440,22 +442,6 @@ TEST(DiscreteGaussianVarianceCheck, AgreesWithTheFilter)
   EXPECT_FALSE(itk::IsDiscreteGaussianVarianceComputable(std::numeric_limits<double>::infinity()));
 }
 
-/** The description of the exception that call throws, or "" when it throws none. */
-template <typename TCall>
-std::string
-ExceptionDescription(TCall call)
-{
-  try
-  {
-    call();
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    return e.GetDescription();
-  }
-  return "";
-}
-
 TEST(ResampleToCubicVoxels, RefusesABlurBeyondTheFiltersRange)
 {
   // 1 mm voxels to 100 mm: sigma sqrt(100^2 - 1) / 2.3548 = 42.46 voxels, a variance of 1803 voxels squared.
@@ -463,7 +449,7 @@ TEST(ResampleToCubicVoxels, RefusesABlurBeyondTheFiltersRange)
   auto filter = itk::ResampleToCubicVoxelsImageFilter<Image3D>::New();
   filter->SetInput(input);
   filter->SetVoxelSize(100.0);
-  const std::string message = ExceptionDescription([&] { filter->Update(); });
+  const std::string message = itk::TsallisTest::ThrownMessage([&] { filter->Update(); });
   EXPECT_NE(message.find("ResampleToCubicVoxelsImageFilter: resampling to 100 mm cubic voxels needs a Gaussian blur "
                          "of sigma 42.464 mm"),
             std::string::npos)
@@ -474,7 +460,7 @@ TEST(ResampleToCubicVoxels, RefusesABlurBeyondTheFiltersRange)
   // 25 voxels of sigma (variance 625) are within it: the constant image stays constant, no NaN.
   filter->SetVoxelSize(std::sqrt(1.0 + std::pow(25.0 * 2.354820045030949, 2)));
   filter->SetMaximumKernelWidth(4096);
-  ASSERT_EQ(ExceptionDescription([&] { filter->Update(); }), "");
+  ASSERT_EQ(itk::TsallisTest::ThrownMessage([&] { filter->Update(); }), "");
   for (itk::ImageRegionConstIterator<Image3D> it(filter->GetOutput(), filter->GetOutput()->GetLargestPossibleRegion());
        !it.IsAtEnd();
        ++it)
@@ -494,7 +480,7 @@ TEST(GaussianResolutionMatching, RefusesABlurBeyondTheFiltersRange)
   target[2] = 1000.0; // sigma 424.7 mm along z, 106.2 voxels of 4 mm
   filter->SetSourceFWHM(source);
   filter->SetTargetFWHM(target);
-  const std::string message = ExceptionDescription([&] { filter->Update(); });
+  const std::string message = itk::TsallisTest::ThrownMessage([&] { filter->Update(); });
   EXPECT_NE(message.find("GaussianResolutionMatchingImageFilter: matching a resolution of 1 mm to one of 1000 mm "
                          "(FWHM) needs a Gaussian blur of sigma 424.661 mm"),
             std::string::npos)

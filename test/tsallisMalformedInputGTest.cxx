@@ -22,6 +22,8 @@
 // warnings folded into it, not printed above it), no output written, every input unchanged. The text formats' cases
 // and the empty files of every format are CLI tests (test/CheckToolCommand.cmake). The last cases bound the time and
 // the memory of a refusal.
+#include "tsallisFiles.h"
+
 #include "itkGDCMImageIO.h"
 #include "itkImageFileWriter.h"
 #include "itkImageRegionIteratorWithIndex.h"
@@ -600,15 +602,12 @@ TEST(TsallisToolColourImage, IsRegisteredAsGreyWithANoteOnStderr)
       EXPECT_EQ(text.substr(0, 2 * note.size()), note + note) << text;
     }
     // The image registered with itself: the identity, to well under a pixel.
-    const std::string json = ReadBytes(dir / "out.json");
-    const std::regex  parameters(R"("parameters"\s*:\s*\[\s*([^,\]]+),\s*([^,\]]+),\s*([^,\]]+)\s*\])");
-    std::smatch       m;
-    ASSERT_TRUE(std::regex_search(json, m, parameters)) << json;
-    EXPECT_NEAR(std::stod(m[1]), 0.0, 0.01) << json; // angle (rad)
-    EXPECT_NEAR(std::stod(m[2]), 0.0, 0.1) << json;  // translation (mm)
-    EXPECT_NEAR(std::stod(m[3]), 0.0, 0.1) << json;
+    const auto parameters = tsallis::ReadTransform((dir / "out.tfm").string())->GetParameters();
+    ASSERT_EQ(parameters.size(), 3u);
+    EXPECT_NEAR(parameters[0], 0.0, 0.01); // angle (rad)
+    EXPECT_NEAR(parameters[1], 0.0, 0.1);  // translation (mm)
+    EXPECT_NEAR(parameters[2], 0.0, 0.1);
     fs::remove(dir / "out.tfm");
-    fs::remove(dir / "out.json");
   }
   fs::remove_all(dir);
 }
